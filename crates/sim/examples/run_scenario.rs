@@ -1,0 +1,22 @@
+//! Run a scenario JSON file and print the GeoJSON outcome.
+//!
+//! `cargo run -p shyway-sim --release --example run_scenario -- SCENARIO.json [OUT.png]`
+//! (a preset name instead of a file: `preset:NAME:PMD_TYPE`).
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let Some(src) = args.get(1) else {
+        eprintln!("usage: run_scenario SCENARIO.json|preset:NAME:PMD_TYPE [OUT.png]");
+        std::process::exit(2);
+    };
+    let scenario: shyway_sim::Scenario = if let Some(p) = src.strip_prefix("preset:") {
+        let mut it = p.splitn(2, ':');
+        let name = it.next().unwrap_or_default();
+        let pmd = it.next().unwrap_or("type1");
+        shyway_sim::presets::build(name, pmd).expect("preset")
+    } else {
+        serde_json::from_slice(&std::fs::read(src).expect("read scenario")).expect("parse scenario")
+    };
+    let out = shyway_sim::run(&scenario, &shyway_sim::Limits::unlimited()).expect("run");
+    println!("{}", out.to_geojson());
+}

@@ -1,0 +1,315 @@
+//! Metrics gathered while the simulation runs (streaming, O(agents) memory).
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use crate::MAX_KINDS;
+
+/// Closest approach between two agents.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Approach {
+    /// Smallest centre-to-centre distance, m.
+    pub centre_m: f64,
+    /// Smallest gap between the bodies (centre distance minus both radii; negative = overlap), m.
+    pub gap_m: f64,
+    /// When the smallest centre distance occurred, s.
+    pub time_s: f64,
+    /// The two agents (indices in the request) at that moment.
+    pub agents: [usize; 2],
+}
+
+/// Per-agent metrics.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AgentMetrics {
+    /// Index in the request.
+    pub agent: usize,
+    /// Kind name.
+    pub kind: String,
+    /// Time to reach the goal (everyone starts at t = 0), s; `None` if it never arrived.
+    pub travel_time_s: Option<f64>,
+    /// Time at which the agent first crossed the section line, s (interpolated within the step).
+    pub pass_time_s: Option<f64>,
+    /// Time spent below `stop_speed_mps` before arriving (waiting/stopped), s.
+    pub stopped_s: f64,
+    /// Time spent with another agent closer than the shy distance (gap), s.
+    pub below_shy_s: f64,
+    /// Smallest gap to any other agent over the run, m (`None`: never had a neighbour in range).
+    pub min_gap_m: Option<f64>,
+}
+
+/// Flow and density at the marked section.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SectionMetrics {
+    /// Section line `[x1, y1, x2, y2]`.
+    pub line: [f64; 4],
+    /// Length of the line, m.
+    pub width_m: f64,
+    /// Number of agents that crossed it.
+    pub crossings: usize,
+    /// First and last crossing time, s.
+    pub first_pass_s: Option<f64>,
+    /// Last crossing time, s.
+    pub last_pass_s: Option<f64>,
+    /// `(crossings - 1) / (last - first)`, agents/s (`None` for fewer than two crossings).
+    pub flow_agents_per_s: Option<f64>,
+    /// The same per metre of section width, agents/(m s).
+    pub specific_flow_per_m_s: Option<f64>,
+    /// `crossings / simulated time`, agents/s.
+    pub mean_flow_agents_per_s: f64,
+    /// Density area: the rectangle reaching `depth_m` on both sides of the line, m^2.
+    pub density_area_m2: f64,
+    /// Mean agents per m^2 in that area over all steps.
+    pub mean_density_per_m2: f64,
+    /// Peak agents per m^2 in that area.
+    pub peak_density_per_m2: f64,
+}
+
+/// Distribution of the distance between consecutive trajectory samples of moving (not yet
+/// arrived) agents. Percentiles are read from a 1 mm histogram (error <= 0.5 mm).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Spacing {
+    /// Number of steps measured.
+    pub count: u64,
+    /// Smallest step length, m.
+    pub min_m: f64,
+    /// Smallest non-zero step length, m.
+    pub min_nonzero_m: Option<f64>,
+    /// Mean step length, m.
+    pub mean_m: f64,
+    /// Largest step length, m.
+    pub max_m: f64,
+    /// Percentiles `p1, p5, p10, p25, p50, p75, p90, p95, p99`, m.
+    pub percentiles_m: BTreeMap<String, f64>,
+    /// Fraction of steps shorter than 0.2 m (the study's claimed minimum spacing).
+    pub fraction_below_0_2_m: f64,
+    /// Histogram bin width, m.
+    pub histogram_bin_m: f64,
+    /// Counts per bin `[k * bin, (k + 1) * bin)`; the last bin also holds everything longer.
+    pub histogram: Vec<u64>,
+}
+
+/// All metrics of a run (the `meta.metrics` of the GeoJSON).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Number of agents.
+    pub agents: usize,
+    /// Number of agents that reached their goal.
+    pub arrived: usize,
+    /// Whether all did.
+    pub all_arrived: bool,
+    /// End time: the last arrival, s, when all agents arrived (`None` otherwise).
+    pub end_time_s: Option<f64>,
+    /// Last arrival among PMD kinds, s, when all PMDs arrived (`None` otherwise or without PMDs).
+    pub pmd_end_time_s: Option<f64>,
+    /// Last arrival among non-PMD kinds, s, when all of them arrived.
+    pub pedestrian_end_time_s: Option<f64>,
+    /// Mean travel time of the arrived agents, s.
+    pub mean_travel_time_s: Option<f64>,
+    /// Simulated time, s.
+    pub sim_time_s: f64,
+    /// Steps run.
+    pub steps: u64,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Shy distance used, m (gap between bodies).
+    pub shy_distance_m: f64,
+    /// Sum over agents of the time spent below the shy distance, agent-s.
+    pub time_below_shy_s: f64,
+    /// The same for PMD kinds only.
+    pub pmd_time_below_shy_s: f64,
+    /// Sum over agents of the stopped/waiting time, agent-s.
+    pub stopped_time_s: f64,
+    /// Stop speed threshold, m/s.
+    pub stop_speed_mps: f64,
+    /// Closest approach over all pairs (by centre distance).
+    pub closest_approach: Option<Approach>,
+    /// Closest approach per pair of kinds, key `"kindA-kindB"` (names sorted).
+    pub closest_by_kinds: BTreeMap<String, Approach>,
+    /// Agent pairs farther apart than this were not examined (grid mode), m; `None` = all pairs.
+    pub approach_search_radius_m: Option<f64>,
+    /// Section flow/density, when a section was given.
+    pub section: Option<SectionMetrics>,
+    /// Consecutive-sample spacing.
+    pub spacing: Spacing,
+    /// Per agent.
+    pub per_agent: Vec<AgentMetrics>,
+}
+
+const FINE_BIN: f64 = 0.001;
+const FINE_BINS: usize = 20_000;
+const COARSE_BIN: f64 = 0.05;
+
+#[derive(Debug, Clone)]
+pub(crate) struct SpacingAcc {
+    fine: Vec<u64>,
+    count: u64,
+    sum: f64,
+    min: f64,
+    min_nz: f64,
+    max: f64,
+}
+
+impl SpacingAcc {
+    pub(crate) fn new() -> Self {
+        SpacingAcc {
+            fine: vec![0; FINE_BINS + 1],
+            count: 0,
+            sum: 0.0,
+            min: f64::INFINITY,
+            min_nz: f64::INFINITY,
+            max: 0.0,
+        }
+    }
+    #[inline]
+    pub(crate) fn add(&mut self, d: f64) {
+        let b = ((d / FINE_BIN) as usize).min(FINE_BINS);
+        self.fine[b] += 1;
+        self.count += 1;
+        self.sum += d;
+        self.min = self.min.min(d);
+        if d > 0.0 {
+            self.min_nz = self.min_nz.min(d);
+        }
+        self.max = self.max.max(d);
+    }
+    pub(crate) fn finish(&self) -> Spacing {
+        let mut percentiles = BTreeMap::new();
+        if self.count > 0 {
+            for p in [1u32, 5, 10, 25, 50, 75, 90, 95, 99] {
+                let target = ((p as f64 / 100.0) * self.count as f64).ceil().max(1.0) as u64;
+                let mut acc = 0;
+                let mut val = self.max;
+                for (b, c) in self.fine.iter().enumerate() {
+                    acc += c;
+                    if acc >= target {
+                        val = if b == FINE_BINS {
+                            self.max
+                        } else {
+                            ((b as f64 + 0.5) * FINE_BIN).clamp(self.min, self.max)
+                        };
+                        break;
+                    }
+                }
+                percentiles.insert(format!("p{p}"), val);
+            }
+        }
+        let below: u64 = self.fine[..(0.2 / FINE_BIN).round() as usize].iter().sum();
+        let per = (COARSE_BIN / FINE_BIN).round() as usize;
+        let nbins = ((self.max / COARSE_BIN).floor() as usize + 1).min(FINE_BINS / per);
+        let mut hist = vec![0u64; nbins.max(1)];
+        for (b, c) in self.fine.iter().enumerate() {
+            let k = (b / per).min(hist.len() - 1);
+            hist[k] += c;
+        }
+        Spacing {
+            count: self.count,
+            min_m: if self.count > 0 { self.min } else { 0.0 },
+            min_nonzero_m: self.min_nz.is_finite().then_some(self.min_nz),
+            mean_m: if self.count > 0 {
+                self.sum / self.count as f64
+            } else {
+                0.0
+            },
+            max_m: self.max,
+            percentiles_m: percentiles,
+            fraction_below_0_2_m: if self.count > 0 {
+                below as f64 / self.count as f64
+            } else {
+                0.0
+            },
+            histogram_bin_m: COARSE_BIN,
+            histogram: hist,
+        }
+    }
+}
+
+/// Running minimum per pair of kinds.
+#[derive(Debug, Clone)]
+pub(crate) struct PairMin {
+    pub centre: f64,
+    pub time: f64,
+    pub agents: [usize; 2],
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct Acc {
+    pub stopped: Vec<f64>,
+    pub below_shy: Vec<f64>,
+    pub min_gap: Vec<f64>,
+    pub pass_time: Vec<Option<f64>>,
+    /// `kinds x kinds`, index `a * MAX_KINDS + b` with `a <= b`.
+    pub pair: Vec<Option<PairMin>>,
+    pub overall: Option<PairMin>,
+    pub spacing: SpacingAcc,
+    pub density_sum: f64,
+    pub density_peak: f64,
+    pub density_samples: u64,
+}
+
+impl Acc {
+    pub(crate) fn new(n: usize) -> Self {
+        Acc {
+            stopped: vec![0.0; n],
+            below_shy: vec![0.0; n],
+            min_gap: vec![f64::INFINITY; n],
+            pass_time: vec![None; n],
+            pair: vec![None; MAX_KINDS * MAX_KINDS],
+            overall: None,
+            spacing: SpacingAcc::new(),
+            density_sum: 0.0,
+            density_peak: 0.0,
+            density_samples: 0,
+        }
+    }
+
+    pub(crate) fn pair_improves(&self, a: usize, b: usize, centre: f64) -> bool {
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        self.pair[a * MAX_KINDS + b]
+            .as_ref()
+            .is_none_or(|p| centre < p.centre)
+    }
+
+    pub(crate) fn pair_update(
+        &mut self,
+        a: usize,
+        b: usize,
+        centre: f64,
+        time: f64,
+        agents: [usize; 2],
+    ) {
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        let slot = &mut self.pair[a * MAX_KINDS + b];
+        if slot.as_ref().is_none_or(|p| centre < p.centre) {
+            *slot = Some(PairMin {
+                centre,
+                time,
+                agents,
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spacing_stats() {
+        let mut s = SpacingAcc::new();
+        for k in 0..100 {
+            s.add(k as f64 * 0.01);
+        }
+        let r = s.finish();
+        assert_eq!(r.count, 100);
+        assert_eq!(r.min_m, 0.0);
+        assert!((r.min_nonzero_m.unwrap() - 0.01).abs() < 1e-12);
+        assert!(
+            (r.percentiles_m["p50"] - 0.49).abs() < 0.002,
+            "{:?}",
+            r.percentiles_m
+        );
+        assert!((r.fraction_below_0_2_m - 0.2).abs() < 0.011);
+        assert_eq!(r.histogram.iter().sum::<u64>(), 100);
+    }
+}

@@ -1,0 +1,270 @@
+//! Named scenarios. The study gives no geometry; these are our designs (all coordinates local
+//! metres, x east, y north; every agent starts at t = 0 moving towards its goal at its kind's
+//! desired speed; `dt` 0.4 s).
+//!
+//! | name | geometry | agents |
+//! |---|---|---|
+//! | `two_opposite` | open space; two short walls (bollard rows) `[6,-2,6,-0.2]`, `[14,0.6,14,2.5]` that each just clip one agent's straight path | 2 PMDs: (0,0)->(20,0) and (20,0.4)->(0,0.4) |
+//! | `three_agents` | walls `[7,-2.5,7,-0.3]`, `[13,0.3,13,2.5]` | 3 PMDs: (0,0)->(20,0), (20,0.5)->(0,-0.5), (10,-8)->(10,8) crossing both |
+//! | `five_with_group` | open space | 5 PMDs: a group of two side by side (0,+-0.4)->(20,+-0.4), one against them (20,0)->(0,0), two crossing (10,-10)->(10,10) and (3,9)->(17,-9) |
+//! | `gate` | a wall along x = 0 from y = -8 to 8 with a 2.4 m gate (y in [-1.2, 1.2]); section = the gate | low crowd: 16 pedestrians + 4 PMDs, half entering (start x in [-14,-5]) and half leaving (x in [5,14]), y in [-5,5]; each goal is the start mirrored through a random point of the gate (|y| <= 0.6) so the straight path runs through the opening |
+//! | `street_low` | street 50 m x 6 m: walls `[0,-3,50,-3]`, `[0,3,50,3]`; section = cross-section x = 25 | 20 pedestrians scattered along the street walking to either end (x = 0.5 or 49.5) + 4 PMDs riding end to end (2 each way) |
+//! | `street_heavy` | same street | 120 pedestrians (0.4 per m^2) + 8 PMDs |
+//!
+//! Random placement uses ChaCha8 seeded with [`PresetOptions::seed`] (default 1), with at least
+//! 1 m between start points. `pmd_type` is the kind of every PMD (`type1`, `type2`, or any kind
+//! the caller later adds to `types`); pedestrians are `pedestrian`.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::geom::{V2, normalize, sub};
+use crate::scenario::{AgentSpec, Model, Scenario, Section};
+use crate::types::builtin_types;
+use crate::{Result, SimError};
+
+/// Names accepted by [`build`].
+pub const NAMES: &[&str] = &[
+    "two_opposite",
+    "three_agents",
+    "five_with_group",
+    "gate",
+    "street_low",
+    "street_heavy",
+];
+
+/// Options of [`build_with`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PresetOptions {
+    /// Number of pedestrians (default: the preset's; the first three presets have none, and extra
+    /// pedestrians there cross the scene at random).
+    pub pedestrians: Option<usize>,
+    /// Number of PMDs for `gate` and the streets (default: the preset's).
+    pub pmds: Option<usize>,
+    /// Placement seed (also the scenario's `seed`).
+    pub seed: u64,
+    /// Model to put in the scenario.
+    pub model: Model,
+}
+
+impl Default for PresetOptions {
+    fn default() -> Self {
+        PresetOptions {
+            pedestrians: None,
+            pmds: None,
+            seed: 1,
+            model: Model::Paper,
+        }
+    }
+}
+
+/// The preset `name` with PMDs of kind `pmd_type` and default options.
+pub fn build(name: &str, pmd_type: &str) -> Result<Scenario> {
+    build_with(name, pmd_type, &PresetOptions::default())
+}
+
+fn speed_of(kind: &str) -> f64 {
+    builtin_types().get(kind).map_or(1.3, |t| t.desired_speed)
+}
+
+fn agent(kind: &str, p: V2, g: V2, group: Option<u32>) -> AgentSpec {
+    let (e, _) = normalize(sub(g, p));
+    let s = speed_of(kind);
+    AgentSpec {
+        position: p,
+        velocity: [e[0] * s, e[1] * s],
+        goal: g,
+        kind: kind.to_string(),
+        group,
+        tau: None,
+        desired_speed: None,
+    }
+}
+
+fn free_spot(rng: &mut ChaCha8Rng, taken: &[V2], x: (f64, f64), y: (f64, f64), min_d: f64) -> V2 {
+    let mut p = [0.0; 2];
+    for _ in 0..200 {
+        p = [rng.random_range(x.0..x.1), rng.random_range(y.0..y.1)];
+        if taken
+            .iter()
+            .all(|q| (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) >= min_d * min_d)
+        {
+            break;
+        }
+    }
+    p
+}
+
+/// The preset `name` with PMDs of kind `pmd_type`.
+pub fn build_with(name: &str, pmd_type: &str, o: &PresetOptions) -> Result<Scenario> {
+    if pmd_type.is_empty() {
+        return Err(SimError::UnknownKind {
+            index: 0,
+            kind: pmd_type.to_string(),
+            known: builtin_types()
+                .keys()
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(", "),
+        });
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(o.seed);
+    let k = pmd_type;
+    let mut agents: Vec<AgentSpec> = Vec::new();
+    let mut obstacles: Vec<[f64; 4]> = Vec::new();
+    let mut section = None;
+    let mut max_time = 60.0;
+    // area for extra pedestrians in the small presets
+    let mut extra_area = ((0.0, 20.0), (-6.0, 6.0));
+    match name {
+        "two_opposite" => {
+            obstacles = vec![[6.0, -2.0, 6.0, -0.2], [14.0, 0.6, 14.0, 2.5]];
+            agents.push(agent(k, [0.0, 0.0], [20.0, 0.0], None));
+            agents.push(agent(k, [20.0, 0.4], [0.0, 0.4], None));
+        }
+        "three_agents" => {
+            obstacles = vec![[7.0, -2.5, 7.0, -0.3], [13.0, 0.3, 13.0, 2.5]];
+            agents.push(agent(k, [0.0, 0.0], [20.0, 0.0], None));
+            agents.push(agent(k, [20.0, 0.5], [0.0, -0.5], None));
+            agents.push(agent(k, [10.0, -8.0], [10.0, 8.0], None));
+            extra_area = ((0.0, 20.0), (-8.0, 8.0));
+        }
+        "five_with_group" => {
+            agents.push(agent(k, [0.0, -0.4], [20.0, -0.4], Some(1)));
+            agents.push(agent(k, [0.0, 0.4], [20.0, 0.4], Some(1)));
+            agents.push(agent(k, [20.0, 0.0], [0.0, 0.0], None));
+            agents.push(agent(k, [10.0, -10.0], [10.0, 10.0], None));
+            agents.push(agent(k, [3.0, 9.0], [17.0, -9.0], None));
+            extra_area = ((0.0, 20.0), (-10.0, 10.0));
+        }
+        "gate" => {
+            obstacles = vec![[0.0, -8.0, 0.0, -1.2], [0.0, 1.2, 0.0, 8.0]];
+            section = Some(Section {
+                line: [0.0, -1.2, 0.0, 1.2],
+                depth_m: 2.0,
+            });
+            max_time = 300.0;
+            let peds = o.pedestrians.unwrap_or(16);
+            let pmds = o.pmds.unwrap_or(4);
+            let mut taken: Vec<V2> = Vec::new();
+            let total = peds + pmds;
+            for a in 0..total {
+                // interleave PMDs among pedestrians, alternate directions
+                let is_pmd = pmds > 0 && a % (total / pmds.max(1)).max(1) == 0 && {
+                    let placed = agents.iter().filter(|x| x.kind == k).count();
+                    placed < pmds
+                };
+                let kind = if is_pmd { k } else { "pedestrian" };
+                let side = if a % 2 == 0 { -1.0 } else { 1.0 };
+                let xr = if side < 0.0 {
+                    (-14.0, -5.0)
+                } else {
+                    (5.0, 14.0)
+                };
+                let p = free_spot(&mut rng, &taken, xr, (-5.0, 5.0), 1.0);
+                taken.push(p);
+                let c = [0.0, rng.random_range(-0.6..0.6)];
+                let s = rng.random_range(0.9..1.1);
+                let g = [c[0] + (c[0] - p[0]) * s, c[1] + (c[1] - p[1]) * s];
+                agents.push(agent(kind, p, g, None));
+            }
+            // top up if the interleaving placed fewer PMDs than asked
+            let placed = agents.iter().filter(|x| x.kind == k).count();
+            for a in agents
+                .iter_mut()
+                .filter(|x| x.kind != k)
+                .take(pmds - placed.min(pmds))
+            {
+                let s = speed_of(k) / speed_of("pedestrian");
+                a.kind = k.to_string();
+                a.velocity = [a.velocity[0] * s, a.velocity[1] * s];
+            }
+        }
+        "street_low" | "street_heavy" => {
+            let heavy = name == "street_heavy";
+            obstacles = vec![[0.0, -3.0, 50.0, -3.0], [0.0, 3.0, 50.0, 3.0]];
+            section = Some(Section {
+                line: [25.0, -3.0, 25.0, 3.0],
+                depth_m: 2.0,
+            });
+            max_time = 300.0;
+            let peds = o.pedestrians.unwrap_or(if heavy { 120 } else { 20 });
+            let pmds = o.pmds.unwrap_or(if heavy { 8 } else { 4 });
+            let mut taken: Vec<V2> = Vec::new();
+            for m in 0..pmds {
+                let east = m % 2 == 0;
+                let x = if east { (0.5, 3.0) } else { (47.0, 49.5) };
+                let p = free_spot(&mut rng, &taken, x, (-2.0, 2.0), 1.0);
+                taken.push(p);
+                let gx = if east { 49.5 } else { 0.5 };
+                let g = [gx, rng.random_range(-2.0..2.0)];
+                agents.push(agent(k, p, g, None));
+            }
+            for _ in 0..peds {
+                let p = free_spot(&mut rng, &taken, (2.0, 48.0), (-2.4, 2.4), 1.0);
+                taken.push(p);
+                let gx = if rng.random_bool(0.5) { 49.5 } else { 0.5 };
+                let g = [gx, rng.random_range(-2.4..2.4)];
+                agents.push(agent("pedestrian", p, g, None));
+            }
+        }
+        _ => return Err(SimError::UnknownPreset(name.to_string())),
+    }
+    if matches!(name, "two_opposite" | "three_agents" | "five_with_group") {
+        let n = o.pedestrians.unwrap_or(0);
+        let ((x0, x1), (y0, y1)) = extra_area;
+        let mut taken: Vec<V2> = agents.iter().map(|a| a.position).collect();
+        for _ in 0..n {
+            let p = free_spot(&mut rng, &taken, (x0, x1), (y0, y1), 1.0);
+            taken.push(p);
+            let g = [x0 + x1 - p[0], y0 + y1 - p[1]];
+            agents.push(agent("pedestrian", p, g, None));
+        }
+    }
+    Ok(Scenario {
+        agents,
+        obstacles,
+        obstacle_order: Default::default(),
+        model: o.model,
+        dt: Some(0.4),
+        steps: None,
+        max_time_s: Some(max_time),
+        seed: o.seed,
+        anchor: None,
+        include_local: false,
+        section,
+        shy_distance_m: Some(0.5),
+        types: Default::default(),
+        neighbours: Default::default(),
+        leave_on_arrival: None,
+        arrival_radius_m: None,
+        stop_speed_mps: None,
+        stop_when_arrived: None,
+        noise: 0.0,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn all_presets_build_and_validate() {
+        for n in NAMES {
+            for t in ["type1", "type2"] {
+                let s = build(n, t).unwrap();
+                s.validate(&crate::Limits::default()).unwrap();
+                assert!(s.agents.iter().any(|a| a.kind == t), "{n} {t}");
+            }
+        }
+        assert!(matches!(
+            build("nope", "type1"),
+            Err(SimError::UnknownPreset(_))
+        ));
+        let g = build("gate", "type2").unwrap();
+        assert_eq!(g.agents.iter().filter(|a| a.kind == "type2").count(), 4);
+        assert_eq!(g.agents.len(), 20);
+        let h = build("street_heavy", "type1").unwrap();
+        assert_eq!(h.agents.len(), 128);
+    }
+}

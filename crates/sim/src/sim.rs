@@ -1,0 +1,789 @@
+//! The simulation loop.
+
+use std::time::Instant;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use crate::forces::{paper, pysf};
+use crate::geom::{V2, add, crossing, dot, nearest_on_segment, norm, normalize, scale, sub};
+use crate::grid::{Grid, SegmentIndex};
+use crate::metrics::{Acc, AgentMetrics, Approach, Metrics, SectionMetrics};
+use crate::outcome::{AgentTrack, Outcome};
+use crate::scenario::{Limits, Model, Resolved, Scenario, Section};
+use crate::types::Factors;
+use crate::{MAX_KINDS, Result, SimError};
+
+/// Below this many agents in the scene the force pass runs on one thread.
+const PAR_MIN_AGENTS: usize = 256;
+
+#[derive(Debug, Clone, Copy)]
+struct PassOut {
+    f: V2,
+    near: [f64; MAX_KINDS],
+    nearest: (f64, u32),
+}
+
+#[derive(Debug)]
+enum Env {
+    Paper {
+        segs: Vec<[f64; 4]>,
+        index: SegmentIndex,
+    },
+    Pysf {
+        pts: Vec<V2>,
+        grid: Grid,
+    },
+}
+
+/// A running simulation. [`crate::run`] drives it to the end; use it directly to step manually
+/// (benchmarks, streaming).
+#[derive(Debug)]
+pub struct Simulation {
+    model: Model,
+    r: Resolved,
+    n: usize,
+    pos: Vec<V2>,
+    vel: Vec<V2>,
+    goal: Vec<V2>,
+    tau: Vec<f64>,
+    v0: Vec<f64>,
+    vmax: Vec<f64>,
+    radius: Vec<f64>,
+    factors: Vec<Factors>,
+    is_pmd: Vec<bool>,
+    in_scene: Vec<bool>,
+    arrival: Vec<Option<f64>>,
+    /// desired direction and speed, refreshed each step (paper model)
+    edir: Vec<V2>,
+    speed: Vec<f64>,
+    env: Env,
+    k: u64,
+    finished: bool,
+    rng: ChaCha8Rng,
+    noise: f64,
+    section: Option<Section>,
+    record: bool,
+    tracks: Vec<Vec<V2>>,
+    acc: Acc,
+    buf: Vec<PassOut>,
+    ids: Vec<u32>,
+    scenario_obstacles: Vec<[f64; 4]>,
+    anchor: Option<[f64; 2]>,
+    include_local: bool,
+    kind_names: Vec<String>,
+    kind_of: Vec<usize>,
+}
+
+impl Simulation {
+    /// Validate `s` against `limits` and set up the initial state.
+    pub fn new(s: &Scenario, limits: &Limits) -> Result<Simulation> {
+        let r = s.resolve(limits)?;
+        let n = s.agents.len();
+        let mut tau = Vec::with_capacity(n);
+        let mut v0 = Vec::with_capacity(n);
+        let mut vmax = Vec::with_capacity(n);
+        let mut radius = Vec::with_capacity(n);
+        let mut factors = Vec::with_capacity(n);
+        let mut is_pmd = Vec::with_capacity(n);
+        for (i, a) in s.agents.iter().enumerate() {
+            let t = &r.kind_types[r.kind_idx[i]];
+            radius.push(t.radius);
+            factors.push(t.factors);
+            is_pmd.push(t.is_pmd);
+            match s.model {
+                Model::Paper => {
+                    let d = a.desired_speed.unwrap_or(t.desired_speed);
+                    tau.push(a.tau.unwrap_or(paper::TAU));
+                    v0.push(d);
+                    vmax.push(d * t.max_speed_factor);
+                }
+                Model::Pysocialforce => {
+                    let init = norm(a.velocity);
+                    tau.push(pysf::RELAXATION_TIME);
+                    v0.push(pysf::MAX_SPEED_MULTIPLIER * init);
+                    vmax.push(pysf::MAX_SPEED_MULTIPLIER * init);
+                }
+            }
+        }
+        let env = match s.model {
+            Model::Paper => {
+                let max_r = radius.iter().cloned().fold(0.0, f64::max);
+                let reach = paper::WALL_RANGE.max(paper::OBST_RANGE) + max_r + 1e-9;
+                Env::Paper {
+                    index: SegmentIndex::build(&r.obstacles, reach),
+                    segs: r.obstacles.clone(),
+                }
+            }
+            Model::Pysocialforce => {
+                let pts: Vec<V2> = r
+                    .obstacles
+                    .iter()
+                    .flat_map(|o| pysf::sample_segment(*o))
+                    .collect();
+                let ids: Vec<u32> = (0..pts.len() as u32).collect();
+                let reach = pysf::OBST_THRESHOLD + 2.0 * pysf::AGENT_RADIUS + 1e-9;
+                Env::Pysf {
+                    grid: Grid::build(&pts, &ids, reach),
+                    pts,
+                }
+            }
+        };
+        let pos: Vec<V2> = s.agents.iter().map(|a| a.position).collect();
+        Ok(Simulation {
+            model: s.model,
+            n,
+            tracks: pos.iter().map(|p| vec![*p]).collect(),
+            vel: s.agents.iter().map(|a| a.velocity).collect(),
+            goal: s.agents.iter().map(|a| a.goal).collect(),
+            pos,
+            tau,
+            v0,
+            vmax,
+            radius,
+            factors,
+            is_pmd,
+            in_scene: vec![true; n],
+            arrival: vec![None; n],
+            edir: vec![[0.0; 2]; n],
+            speed: vec![0.0; n],
+            env,
+            k: 0,
+            finished: false,
+            rng: ChaCha8Rng::seed_from_u64(s.seed),
+            noise: s.noise,
+            section: s.section,
+            record: true,
+            acc: Acc::new(n),
+            buf: Vec::new(),
+            ids: Vec::with_capacity(n),
+            scenario_obstacles: r.obstacles.clone(),
+            anchor: s.anchor,
+            include_local: s.include_local,
+            kind_names: r.kind_names.clone(),
+            kind_of: r.kind_idx.clone(),
+            r,
+        })
+    }
+
+    /// Turn trajectory recording off (benchmarks); metrics are still gathered.
+    pub fn set_recording(&mut self, on: bool) {
+        self.record = on;
+    }
+
+    /// Simulated time of the current state, s.
+    pub fn time(&self) -> f64 {
+        self.k as f64 * self.r.dt
+    }
+
+    /// Steps done so far.
+    pub fn steps_done(&self) -> u64 {
+        self.k
+    }
+
+    /// Current positions (agents that left keep their last position).
+    pub fn positions(&self) -> &[V2] {
+        &self.pos
+    }
+
+    /// Current velocities.
+    pub fn velocities(&self) -> &[V2] {
+        &self.vel
+    }
+
+    /// Whether the run has ended (all steps done, or everyone arrived with `stop_when_arrived`).
+    pub fn is_finished(&self) -> bool {
+        self.finished
+    }
+
+    fn check_arrivals(&mut self) {
+        let t = self.time();
+        for i in 0..self.n {
+            if self.in_scene[i]
+                && self.arrival[i].is_none()
+                && norm(sub(self.goal[i], self.pos[i])) < self.r.arrival_radius
+            {
+                self.arrival[i] = Some(t);
+                if self.r.leave_on_arrival {
+                    self.in_scene[i] = false;
+                }
+            }
+        }
+    }
+
+    /// Advance one step. Returns false (and does nothing) once the run has ended.
+    pub fn step(&mut self) -> bool {
+        if self.finished {
+            return false;
+        }
+        self.check_arrivals();
+        if self.k >= self.r.steps
+            || (self.r.stop_when_arrived && self.arrival.iter().all(|a| a.is_some()))
+        {
+            self.finished = true;
+            return false;
+        }
+        let t = self.time();
+        let dt = self.r.dt;
+        self.ids.clear();
+        self.ids
+            .extend((0..self.n as u32).filter(|&i| self.in_scene[i as usize]));
+        if self.model == Model::Paper {
+            for &i in &self.ids {
+                let i = i as usize;
+                self.edir[i] = normalize(sub(self.goal[i], self.pos[i])).0;
+                self.speed[i] = norm(self.vel[i]);
+            }
+        }
+        let grid = if self.r.exact {
+            None
+        } else {
+            Some(Grid::build(&self.pos, &self.ids, self.r.cutoff))
+        };
+        let mut buf = std::mem::take(&mut self.buf);
+        {
+            let this = &*self;
+            let g = grid.as_ref();
+            if this.ids.len() >= PAR_MIN_AGENTS {
+                this.ids
+                    .par_iter()
+                    .map(|&i| this.agent_pass(i as usize, g))
+                    .collect_into_vec(&mut buf);
+            } else {
+                buf.clear();
+                buf.extend(this.ids.iter().map(|&i| this.agent_pass(i as usize, g)));
+            }
+        }
+        self.metrics_on_state(t, &buf);
+        // group forces, in pysocialforce's order (coherence, repulsion, gaze)
+        let mut force: Vec<V2> = vec![[0.0; 2]; self.n];
+        for (k, &i) in self.ids.iter().enumerate() {
+            force[i as usize] = buf[k].f;
+        }
+        self.buf = buf;
+        self.group_forces(&mut force);
+        if self.noise > 0.0 && self.model == Model::Paper {
+            for &i in &self.ids {
+                let (a, b) = gauss_pair(&mut self.rng);
+                force[i as usize] = add(force[i as usize], [a * self.noise, b * self.noise]);
+            }
+        }
+        // integrate
+        let section = self.section;
+        for idx in 0..self.ids.len() {
+            let i = self.ids[idx] as usize;
+            let p0 = self.pos[i];
+            let moving = self.arrival[i].is_none();
+            let mut v = add(self.vel[i], scale(force[i], dt));
+            match self.model {
+                Model::Pysocialforce => {
+                    v = pysf::cap(v, self.vmax[i]);
+                    if norm(sub(self.goal[i], p0)) < pysf::FREEZE_DISTANCE {
+                        v = [0.0, 0.0];
+                    }
+                }
+                Model::Paper => {
+                    let (_, s) = normalize(v);
+                    if s > self.vmax[i] {
+                        v = scale(v, self.vmax[i] / s);
+                    }
+                    if !moving {
+                        v = [0.0, 0.0];
+                    }
+                }
+            }
+            let p1 = add(p0, scale(v, dt));
+            self.pos[i] = p1;
+            self.vel[i] = v;
+            if self.record {
+                self.tracks[i].push(p1);
+            }
+            if moving {
+                self.acc.spacing.add(norm(sub(p1, p0)));
+            }
+            if let Some(sec) = section
+                && self.acc.pass_time[i].is_none()
+            {
+                let l = sec.line;
+                if let Some(s) = crossing(p0, p1, [l[0], l[1]], [l[2], l[3]]) {
+                    self.acc.pass_time[i] = Some(t + s * dt);
+                }
+            }
+        }
+        self.k += 1;
+        true
+    }
+
+    /// Forces from neighbours and environment on agent `i` (without group forces), plus the
+    /// nearest-neighbour data for the metrics.
+    fn agent_pass(&self, i: usize, grid: Option<&Grid>) -> PassOut {
+        let mut out = PassOut {
+            f: [0.0; 2],
+            near: [f64::INFINITY; MAX_KINDS],
+            nearest: (f64::INFINITY, u32::MAX),
+        };
+        let p_i = self.pos[i];
+        let v_i = self.vel[i];
+        let cut2 = self.r.cutoff * self.r.cutoff;
+        let frozen = match self.model {
+            Model::Paper => self.arrival[i].is_some(),
+            Model::Pysocialforce => norm(sub(self.goal[i], p_i)) < pysf::FREEZE_DISTANCE,
+        };
+        let mut soc = [0.0f64; 2];
+        let mut rep = [0.0f64; 2];
+        let paper_model = self.model == Model::Paper;
+        let e_i = self.edir[i];
+        let mut visit = |j: u32| {
+            let ju = j as usize;
+            if ju == i {
+                return;
+            }
+            let p_j = self.pos[ju];
+            let d = sub(p_i, p_j);
+            let d2 = dot(d, d);
+            if grid.is_some() && d2 >= cut2 {
+                return;
+            }
+            let dist = d2.sqrt();
+            let kj = self.kind_of[ju];
+            if dist < out.near[kj] {
+                out.near[kj] = dist;
+            }
+            if dist < out.nearest.0 {
+                out.nearest = (dist, j);
+            }
+            if frozen {
+                return;
+            }
+            if paper_model {
+                let s = paper::social(p_i, v_i, p_j, self.vel[ju]);
+                soc[0] += s[0];
+                soc[1] += s[1];
+                let r = paper::ped_repulsion(d, self.speed[ju], self.edir[ju], e_i);
+                rep[0] += r[0];
+                rep[1] += r[1];
+            } else {
+                let s = pysf::social(p_i, v_i, p_j, self.vel[ju]);
+                soc[0] += s[0];
+                soc[1] += s[1];
+            }
+        };
+        match grid {
+            Some(g) => g.for_each_near(p_i, &mut visit),
+            None => {
+                for &j in &self.ids {
+                    visit(j);
+                }
+            }
+        }
+        if frozen {
+            return out;
+        }
+        let fac = self.factors[i];
+        match &self.env {
+            Env::Paper { segs, index } => {
+                let r_i = self.radius[i];
+                let mut wall = [0.0f64; 2];
+                let mut best: Option<(f64, V2)> = None;
+                for &s in index.near(p_i) {
+                    let s = segs[s as usize];
+                    let q = nearest_on_segment(p_i, [s[0], s[1]], [s[2], s[3]]);
+                    let w = paper::wall(p_i, q, r_i);
+                    wall[0] += w[0];
+                    wall[1] += w[1];
+                    let d = norm(sub(p_i, q));
+                    if best.is_none_or(|(bd, _)| d < bd) {
+                        best = Some((d, q));
+                    }
+                }
+                let obst = best.map_or([0.0; 2], |(_, q)| paper::obstacle(p_i, q, r_i));
+                let goal = paper::goal(p_i, v_i, self.goal[i], self.v0[i], self.tau[i]);
+                out.f = [
+                    fac.goal * goal[0]
+                        + fac.ped_repulsive * rep[0]
+                        + fac.space_repulsive * wall[0]
+                        + fac.social * soc[0]
+                        + fac.obstacle * obst[0],
+                    fac.goal * goal[1]
+                        + fac.ped_repulsive * rep[1]
+                        + fac.space_repulsive * wall[1]
+                        + fac.social * soc[1]
+                        + fac.obstacle * obst[1],
+                ];
+            }
+            Env::Pysf { pts, grid } => {
+                let desired = pysf::desired(p_i, v_i, self.goal[i], self.vmax[i]);
+                let mut contrib: Vec<(u32, V2)> = Vec::new();
+                grid.for_each_near(p_i, |q| {
+                    if let Some(c) = pysf::obstacle_point(p_i, pts[q as usize]) {
+                        contrib.push((q, c));
+                    }
+                });
+                contrib.sort_unstable_by_key(|c| c.0);
+                let mut obst = [0.0f64; 2];
+                for (_, c) in &contrib {
+                    obst[0] += c[0];
+                    obst[1] += c[1];
+                }
+                let soc = scale(soc, fac.social);
+                let obst = scale(obst, fac.obstacle);
+                out.f = add(add(desired, soc), obst);
+            }
+        }
+        out
+    }
+
+    fn group_forces(&self, force: &mut [V2]) {
+        let pysf_model = self.model == Model::Pysocialforce;
+        for group in &self.r.groups {
+            let members: Vec<usize> = group
+                .iter()
+                .copied()
+                .filter(|&i| self.in_scene[i] && (pysf_model || self.arrival[i].is_none()))
+                .collect();
+            let n = members.len();
+            if n == 0 {
+                continue;
+            }
+            let com = {
+                let mut c = [0.0; 2];
+                for &m in &members {
+                    c = add(c, self.pos[m]);
+                }
+                [c[0] / n as f64, c[1] / n as f64]
+            };
+            let com_others = |i: usize| -> V2 {
+                let mut c = [0.0; 2];
+                for &m in &members {
+                    if m != i {
+                        c = add(c, self.pos[m]);
+                    }
+                }
+                [c[0] / (n - 1) as f64, c[1] / (n - 1) as f64]
+            };
+            if pysf_model {
+                let threshold = (n as f64 - 1.0) / 2.0;
+                let mut coh = vec![[0.0; 2]; n];
+                let mut rep = vec![[0.0; 2]; n];
+                let mut gaze = vec![[0.0; 2]; n];
+                for (a, &i) in members.iter().enumerate() {
+                    let fv = sub(com, self.pos[i]);
+                    // quirk: pysocialforce takes the norms with `stateutils.speeds(force_vec)`,
+                    // which reads columns 2:4 of a two-column array, i.e. nothing: norm 0.
+                    let nrm = 0.0;
+                    let soft = ((nrm - threshold).tanh() + 1.0) / 2.0;
+                    coh[a] = [fv[0] * soft, fv[1] * soft];
+                    for &k in &members {
+                        if k == i {
+                            continue;
+                        }
+                        let d = sub(self.pos[i], self.pos[k]);
+                        if norm(d) <= pysf::GROUP_REP_THRESHOLD {
+                            rep[a] = add(rep[a], d);
+                        }
+                    }
+                    if n > 1 {
+                        let (dir, dist) = normalize(sub(self.goal[i], self.pos[i]));
+                        let (cdir, cdist) = normalize(sub(com_others(i), self.pos[i]));
+                        let prod = dir[0] * cdir[0] + dir[1] * cdir[1];
+                        let m = cdist * prod / dist;
+                        gaze[a] = [m * dir[0], m * dir[1]];
+                    }
+                }
+                for (a, &i) in members.iter().enumerate() {
+                    if norm(sub(self.goal[i], self.pos[i])) < pysf::FREEZE_DISTANCE {
+                        continue; // frozen: its force is discarded anyway
+                    }
+                    let f = add(add(add(force[i], coh[a]), rep[a]), gaze[a]);
+                    force[i] = f;
+                }
+            } else {
+                if n < 2 {
+                    continue;
+                }
+                for &i in &members {
+                    let mut f = paper::group_coherence(self.pos[i], com, n);
+                    for &k in &members {
+                        if k != i {
+                            f = add(
+                                f,
+                                paper::group_repulsion(
+                                    self.pos[i],
+                                    self.radius[i],
+                                    self.pos[k],
+                                    self.radius[k],
+                                ),
+                            );
+                        }
+                    }
+                    f = add(
+                        f,
+                        paper::group_gaze(self.pos[i], self.vel[i], self.edir[i], com_others(i)),
+                    );
+                    force[i] = add(force[i], f);
+                }
+            }
+        }
+    }
+
+    fn metrics_on_state(&mut self, t: f64, buf: &[PassOut]) {
+        let dt = self.r.dt;
+        let shy = self.r.shy;
+        let nk = self.kind_names.len();
+        for (k, &i) in self.ids.iter().enumerate() {
+            let i = i as usize;
+            let o = &buf[k];
+            let ki = self.kind_of[i];
+            if self.arrival[i].is_none() && norm(self.vel[i]) < self.r.stop_speed {
+                self.acc.stopped[i] += dt;
+            }
+            let mut gap = f64::INFINITY;
+            for kj in 0..nk {
+                if o.near[kj].is_finite() {
+                    let g = o.near[kj] - self.radius[i] - self.r.kind_types[kj].radius;
+                    gap = gap.min(g);
+                    if ki <= kj && self.acc.pair_improves(ki, kj, o.near[kj]) {
+                        // rare: find the partner at exactly that distance
+                        let partner = self
+                            .ids
+                            .iter()
+                            .map(|&j| j as usize)
+                            .find(|&j| {
+                                j != i && self.kind_of[j] == kj && {
+                                    let d = sub(self.pos[i], self.pos[j]);
+                                    dot(d, d).sqrt() == o.near[kj]
+                                }
+                            })
+                            .unwrap_or(i);
+                        self.acc.pair_update(
+                            ki,
+                            kj,
+                            o.near[kj],
+                            t,
+                            [i.min(partner), i.max(partner)],
+                        );
+                    }
+                }
+            }
+            if gap < shy {
+                self.acc.below_shy[i] += dt;
+            }
+            if gap < self.acc.min_gap[i] {
+                self.acc.min_gap[i] = gap;
+            }
+            if o.nearest.0.is_finite()
+                && self
+                    .acc
+                    .overall
+                    .as_ref()
+                    .is_none_or(|p| o.nearest.0 < p.centre)
+            {
+                self.acc.overall = Some(crate::metrics::PairMin {
+                    centre: o.nearest.0,
+                    time: t,
+                    agents: [i.min(o.nearest.1 as usize), i.max(o.nearest.1 as usize)],
+                });
+            }
+        }
+        if let Some(sec) = self.section {
+            let a = [sec.line[0], sec.line[1]];
+            let (u, len) = normalize(sub([sec.line[2], sec.line[3]], a));
+            let area = len * 2.0 * sec.depth_m;
+            if area > 0.0 {
+                let mut c = 0usize;
+                for &i in &self.ids {
+                    let r = sub(self.pos[i as usize], a);
+                    let along = dot(r, u);
+                    let across = r[0] * u[1] - r[1] * u[0];
+                    if (0.0..=len).contains(&along) && across.abs() <= sec.depth_m {
+                        c += 1;
+                    }
+                }
+                let d = c as f64 / area;
+                self.acc.density_sum += d;
+                self.acc.density_peak = self.acc.density_peak.max(d);
+                self.acc.density_samples += 1;
+            }
+        }
+    }
+
+    /// End the run and build the [`Outcome`].
+    pub fn finish(mut self) -> Outcome {
+        self.check_arrivals();
+        self.finished = true;
+        let n = self.n;
+        let sim_time = self.time();
+        let arrived = self.arrival.iter().filter(|a| a.is_some()).count();
+        let last = |sel: &dyn Fn(usize) -> bool| -> Option<f64> {
+            let mut any = false;
+            let mut m: f64 = 0.0;
+            for i in 0..n {
+                if sel(i) {
+                    any = true;
+                    m = m.max(self.arrival[i]?);
+                }
+            }
+            any.then_some(m)
+        };
+        let end = last(&|_| true);
+        let pmd_end = last(&|i| self.is_pmd[i]);
+        let ped_end = last(&|i| !self.is_pmd[i]);
+        let travel: Vec<f64> = self.arrival.iter().flatten().copied().collect();
+        let per_agent: Vec<AgentMetrics> = (0..n)
+            .map(|i| AgentMetrics {
+                agent: i,
+                kind: self.kind_names[self.kind_of[i]].clone(),
+                travel_time_s: self.arrival[i],
+                pass_time_s: self.acc.pass_time[i],
+                stopped_s: self.acc.stopped[i],
+                below_shy_s: self.acc.below_shy[i],
+                min_gap_m: self.acc.min_gap[i]
+                    .is_finite()
+                    .then_some(self.acc.min_gap[i]),
+            })
+            .collect();
+        let nk = self.kind_names.len();
+        let mut by_kinds = std::collections::BTreeMap::new();
+        for a in 0..nk {
+            for b in a..nk {
+                if let Some(p) = &self.acc.pair[a * MAX_KINDS + b] {
+                    let (na, nb) = (&self.kind_names[a], &self.kind_names[b]);
+                    let key = if na <= nb {
+                        format!("{na}-{nb}")
+                    } else {
+                        format!("{nb}-{na}")
+                    };
+                    by_kinds.insert(
+                        key,
+                        Approach {
+                            centre_m: p.centre,
+                            gap_m: p.centre
+                                - self.r.kind_types[a].radius
+                                - self.r.kind_types[b].radius,
+                            time_s: p.time,
+                            agents: p.agents,
+                        },
+                    );
+                }
+            }
+        }
+        let closest = self.acc.overall.as_ref().map(|p| Approach {
+            centre_m: p.centre,
+            gap_m: p.centre - self.radius[p.agents[0]] - self.radius[p.agents[1]],
+            time_s: p.time,
+            agents: p.agents,
+        });
+        let section = self.section.map(|sec| {
+            let mut passes: Vec<f64> = self.acc.pass_time.iter().flatten().copied().collect();
+            passes.sort_by(f64::total_cmp);
+            let width = norm(sub([sec.line[2], sec.line[3]], [sec.line[0], sec.line[1]]));
+            let flow = if passes.len() >= 2 {
+                let span = passes[passes.len() - 1] - passes[0];
+                (span > 0.0).then(|| (passes.len() - 1) as f64 / span)
+            } else {
+                None
+            };
+            SectionMetrics {
+                line: sec.line,
+                width_m: width,
+                crossings: passes.len(),
+                first_pass_s: passes.first().copied(),
+                last_pass_s: passes.last().copied(),
+                flow_agents_per_s: flow,
+                specific_flow_per_m_s: flow.map(|f| f / width),
+                mean_flow_agents_per_s: if sim_time > 0.0 {
+                    passes.len() as f64 / sim_time
+                } else {
+                    0.0
+                },
+                density_area_m2: width * 2.0 * sec.depth_m,
+                mean_density_per_m2: if self.acc.density_samples > 0 {
+                    self.acc.density_sum / self.acc.density_samples as f64
+                } else {
+                    0.0
+                },
+                peak_density_per_m2: self.acc.density_peak,
+            }
+        });
+        let metrics = Metrics {
+            agents: n,
+            arrived,
+            all_arrived: arrived == n,
+            end_time_s: end,
+            pmd_end_time_s: pmd_end,
+            pedestrian_end_time_s: ped_end,
+            mean_travel_time_s: (!travel.is_empty())
+                .then(|| travel.iter().sum::<f64>() / travel.len() as f64),
+            sim_time_s: sim_time,
+            steps: self.k,
+            dt_s: self.r.dt,
+            shy_distance_m: self.r.shy,
+            time_below_shy_s: self.acc.below_shy.iter().sum(),
+            pmd_time_below_shy_s: (0..n)
+                .filter(|&i| self.is_pmd[i])
+                .map(|i| self.acc.below_shy[i])
+                .sum(),
+            stopped_time_s: self.acc.stopped.iter().sum(),
+            stop_speed_mps: self.r.stop_speed,
+            closest_approach: closest,
+            closest_by_kinds: by_kinds,
+            approach_search_radius_m: (!self.r.exact).then_some(self.r.cutoff),
+            section,
+            spacing: self.acc.spacing.finish(),
+            per_agent,
+        };
+        let dt = self.r.dt;
+        let agents = (0..n)
+            .map(|i| AgentTrack {
+                kind: self.kind_names[self.kind_of[i]].clone(),
+                is_pmd: self.is_pmd[i],
+                group: None,
+                samples: std::mem::take(&mut self.tracks[i]),
+                arrival_s: self.arrival[i],
+            })
+            .collect();
+        Outcome {
+            model: self.model,
+            dt,
+            agents,
+            obstacles: self.scenario_obstacles,
+            anchor: self.anchor,
+            include_local: self.include_local,
+            section: self.section,
+            exact_neighbours: self.r.exact,
+            cutoff_m: self.r.cutoff,
+            metrics,
+            recorded: self.record,
+        }
+    }
+}
+
+fn gauss_pair(rng: &mut ChaCha8Rng) -> (f64, f64) {
+    // Box-Muller
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
+    let u2: f64 = rng.random::<f64>();
+    let r = (-2.0 * u1.ln()).sqrt();
+    let a = 2.0 * std::f64::consts::PI * u2;
+    (r * a.cos(), r * a.sin())
+}
+
+/// Run a scenario to the end, within `limits`.
+pub fn run(s: &Scenario, limits: &Limits) -> Result<Outcome> {
+    let start = Instant::now();
+    let mut sim = Simulation::new(s, limits)?;
+    let groups: Vec<Option<u32>> = s.agents.iter().map(|a| a.group).collect();
+    while sim.step() {
+        if start.elapsed() > limits.max_wall_time {
+            return Err(SimError::WallTimeExceeded {
+                limit_ms: limits.max_wall_time.as_millis(),
+                steps_done: sim.steps_done(),
+            });
+        }
+    }
+    let mut out = sim.finish();
+    for (a, g) in out.agents.iter_mut().zip(groups) {
+        a.group = g;
+    }
+    Ok(out)
+}
