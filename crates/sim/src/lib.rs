@@ -39,8 +39,8 @@ pub use geom::V2;
 pub use metrics::Metrics;
 pub use outcome::{AgentTrack, Outcome, local_to_lonlat};
 pub use scenario::{
-    AgentSpec, DEFAULT_CUTOFF_M, Limits, Model, NeighbourMode, Neighbours, ObstacleOrder, Scenario,
-    Section,
+    AgentSpec, DEFAULT_CUTOFF_M, DEFAULT_DT_PAPER, Limits, Model, NeighbourMode, Neighbours,
+    ObstacleOrder, Scenario, Section,
 };
 pub use sim::{Simulation, run};
 pub use sweep::{SweepRow, SweepSpec, sweep};

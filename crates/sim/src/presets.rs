@@ -1,13 +1,13 @@
 //! Named scenarios. The study gives no geometry; these are our designs (all coordinates local
 //! metres, x east, y north; every agent starts at t = 0 moving towards its goal at its kind's
-//! desired speed; `dt` 0.4 s).
+//! desired speed; `dt` is the model's default).
 //!
 //! | name | geometry | agents |
 //! |---|---|---|
-//! | `two_opposite` | open space; two short walls (bollard rows) `[6,-2,6,-0.2]`, `[14,0.6,14,2.5]` that each just clip one agent's straight path | 2 PMDs: (0,0)->(20,0) and (20,0.4)->(0,0.4) |
-//! | `three_agents` | walls `[7,-2.5,7,-0.3]`, `[13,0.3,13,2.5]` | 3 PMDs: (0,0)->(20,0), (20,0.5)->(0,-0.5), (10,-8)->(10,8) crossing both |
+//! | `two_opposite` | open space; two short walls `[6,-2,6,-0.6]`, `[14,1,14,2.5]` ending 0.6 m from the agents' straight paths | 2 PMDs: (0,0)->(20,0) and (20,0.4)->(0,0.4) |
+//! | `three_agents` | walls `[7,-2.5,7,-0.9]`, `[13,0.9,13,2.5]` | 3 PMDs: (0,0)->(20,0), (20,0.5)->(0,-0.5), (10,-8)->(10,8) crossing both |
 //! | `five_with_group` | open space | 5 PMDs: a group of two side by side (0,+-0.4)->(20,+-0.4), one against them (20,0)->(0,0), two crossing (10,-10)->(10,10) and (3,9)->(17,-9) |
-//! | `gate` | a wall along x = 0 from y = -8 to 8 with a 2.4 m gate (y in [-1.2, 1.2]); section = the gate | low crowd: 16 pedestrians + 4 PMDs, half entering (start x in [-14,-5]) and half leaving (x in [5,14]), y in [-5,5]; each goal is the start mirrored through a random point of the gate (|y| <= 0.6) so the straight path runs through the opening |
+//! | `gate` | a wall along x = 0 from y = -8 to 8 with a 2.4 m gate (y in [-1.2, 1.2]); section = the gate | low crowd: 16 pedestrians + 4 PMDs, half entering (start x in [-14,-5]) and half leaving (x in [5,14]), y in [-5,5]; each goal is the start mirrored through a random point `c` of the gate (|y| <= 0.6), and the point 1.5 m past `c` on the far side is the agent's waypoint |
 //! | `street_low` | street 50 m x 6 m: walls `[0,-3,50,-3]`, `[0,3,50,3]`; section = cross-section x = 25 | 20 pedestrians scattered along the street walking to either end (x = 0.5 or 49.5) + 4 PMDs riding end to end (2 each way) |
 //! | `street_heavy` | same street | 120 pedestrians (0.4 per m^2) + 8 PMDs |
 //!
@@ -78,6 +78,7 @@ fn agent(kind: &str, p: V2, g: V2, group: Option<u32>) -> AgentSpec {
         group,
         tau: None,
         desired_speed: None,
+        waypoints: Vec::new(),
     }
 }
 
@@ -118,12 +119,12 @@ pub fn build_with(name: &str, pmd_type: &str, o: &PresetOptions) -> Result<Scena
     let mut extra_area = ((0.0, 20.0), (-6.0, 6.0));
     match name {
         "two_opposite" => {
-            obstacles = vec![[6.0, -2.0, 6.0, -0.2], [14.0, 0.6, 14.0, 2.5]];
+            obstacles = vec![[6.0, -2.0, 6.0, -0.6], [14.0, 1.0, 14.0, 2.5]];
             agents.push(agent(k, [0.0, 0.0], [20.0, 0.0], None));
             agents.push(agent(k, [20.0, 0.4], [0.0, 0.4], None));
         }
         "three_agents" => {
-            obstacles = vec![[7.0, -2.5, 7.0, -0.3], [13.0, 0.3, 13.0, 2.5]];
+            obstacles = vec![[7.0, -2.5, 7.0, -0.9], [13.0, 0.9, 13.0, 2.5]];
             agents.push(agent(k, [0.0, 0.0], [20.0, 0.0], None));
             agents.push(agent(k, [20.0, 0.5], [0.0, -0.5], None));
             agents.push(agent(k, [10.0, -8.0], [10.0, 8.0], None));
@@ -166,7 +167,10 @@ pub fn build_with(name: &str, pmd_type: &str, o: &PresetOptions) -> Result<Scena
                 let c = [0.0, rng.random_range(-0.6..0.6)];
                 let s = rng.random_range(0.9..1.1);
                 let g = [c[0] + (c[0] - p[0]) * s, c[1] + (c[1] - p[1]) * s];
-                agents.push(agent(kind, p, g, None));
+                let mut a = agent(kind, p, g, None);
+                // a waypoint 1.5 m past the gate: only reachable through the opening
+                a.waypoints = vec![[-side * 1.5, c[1]]];
+                agents.push(a);
             }
             // top up if the interleaving placed fewer PMDs than asked
             let placed = agents.iter().filter(|x| x.kind == k).count();
@@ -226,7 +230,7 @@ pub fn build_with(name: &str, pmd_type: &str, o: &PresetOptions) -> Result<Scena
         obstacles,
         obstacle_order: Default::default(),
         model: o.model,
-        dt: Some(0.4),
+        dt: None,
         steps: None,
         max_time_s: Some(max_time),
         seed: o.seed,

@@ -33,6 +33,9 @@ pub enum NeighbourMode {
     Exact,
 }
 
+/// Default time step of the `paper` model, s.
+pub const DEFAULT_DT_PAPER: f64 = 0.1;
+
 /// `auto` uses all pairs up to this many agents.
 pub const AUTO_EXACT_MAX_AGENTS: usize = 128;
 /// Default agent-agent cut-off of the grid mode, m.
@@ -100,7 +103,15 @@ pub struct AgentSpec {
     /// Override of the kind's desired speed, m/s (paper model only).
     #[serde(default)]
     pub desired_speed: Option<f64>,
+    /// Intermediate targets visited in order before `goal` (an agent switches to the next one
+    /// once within [`WAYPOINT_RADIUS_M`]). Not a pysocialforce feature: there it is an extension
+    /// that swaps the goal column.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub waypoints: Vec<V2>,
 }
+
+/// An agent moves on to its next waypoint when closer than this, m.
+pub const WAYPOINT_RADIUS_M: f64 = 1.0;
 
 fn default_kind() -> String {
     "pedestrian".to_string()
@@ -147,7 +158,10 @@ pub struct Scenario {
     /// `paper` (default) or `pysocialforce`.
     #[serde(default)]
     pub model: Model,
-    /// Time step, s. Default 0.4 (pysocialforce's step width, also used by the study).
+    /// Time step, s. Default 0.4 for `pysocialforce` (its step width, which the study used) and
+    /// [`DEFAULT_DT_PAPER`] = 0.1 for `paper`: at 0.4 s the explicit Euler step of the paper
+    /// model's stiff terms (gaze force `-4 alpha v`: `4 alpha dt > 1` for alpha > 0.63 rad; wall
+    /// force `a/b = 100 s^-2`) overshoots and oscillates.
     #[serde(default)]
     pub dt: Option<f64>,
     /// Number of steps. Give either this or `max_time_s`; neither means `max_time_s` = 300.
@@ -286,7 +300,10 @@ impl Scenario {
 
     /// The effective time step, s.
     pub fn effective_dt(&self) -> f64 {
-        self.dt.unwrap_or(0.4)
+        self.dt.unwrap_or(match self.model {
+            Model::Paper => DEFAULT_DT_PAPER,
+            Model::Pysocialforce => crate::forces::pysf::STEP_WIDTH,
+        })
     }
 
     pub(crate) fn resolve(&self, limits: &Limits) -> Result<Resolved> {
@@ -356,6 +373,15 @@ impl Scenario {
             finite(|| format!("agents[{i}].position"), &a.position)?;
             finite(|| format!("agents[{i}].velocity"), &a.velocity)?;
             finite(|| format!("agents[{i}].goal"), &a.goal)?;
+            if a.waypoints.len() > 1000 {
+                return Err(SimError::OutOfRange {
+                    field: format!("agents[{i}].waypoints"),
+                    reason: "at most 1000 waypoints".into(),
+                });
+            }
+            for (w, p) in a.waypoints.iter().enumerate() {
+                finite(|| format!("agents[{i}].waypoints[{w}]"), p)?;
+            }
             for (f, v) in [("position", a.position), ("goal", a.goal)] {
                 if v.iter().any(|c| c.abs() > MAX_COORD_M) {
                     return Err(SimError::OutOfRange {

@@ -11,7 +11,7 @@ use crate::geom::{V2, add, crossing, dot, nearest_on_segment, norm, normalize, s
 use crate::grid::{Grid, SegmentIndex};
 use crate::metrics::{Acc, AgentMetrics, Approach, Metrics, SectionMetrics};
 use crate::outcome::{AgentTrack, Outcome};
-use crate::scenario::{Limits, Model, Resolved, Scenario, Section};
+use crate::scenario::{Limits, Model, Resolved, Scenario, Section, WAYPOINT_RADIUS_M};
 use crate::types::Factors;
 use crate::{MAX_KINDS, Result, SimError};
 
@@ -46,7 +46,11 @@ pub struct Simulation {
     n: usize,
     pos: Vec<V2>,
     vel: Vec<V2>,
+    /// current target (next waypoint or the goal)
     goal: Vec<V2>,
+    final_goal: Vec<V2>,
+    waypoints: Vec<Vec<V2>>,
+    wp_idx: Vec<usize>,
     tau: Vec<f64>,
     v0: Vec<f64>,
     vmax: Vec<f64>,
@@ -136,7 +140,14 @@ impl Simulation {
             n,
             tracks: pos.iter().map(|p| vec![*p]).collect(),
             vel: s.agents.iter().map(|a| a.velocity).collect(),
-            goal: s.agents.iter().map(|a| a.goal).collect(),
+            goal: s
+                .agents
+                .iter()
+                .map(|a| a.waypoints.first().copied().unwrap_or(a.goal))
+                .collect(),
+            final_goal: s.agents.iter().map(|a| a.goal).collect(),
+            waypoints: s.agents.iter().map(|a| a.waypoints.clone()).collect(),
+            wp_idx: vec![0; n],
             pos,
             tau,
             v0,
@@ -200,9 +211,20 @@ impl Simulation {
     fn check_arrivals(&mut self) {
         let t = self.time();
         for i in 0..self.n {
+            let wps = &self.waypoints[i];
+            while self.wp_idx[i] < wps.len()
+                && norm(sub(wps[self.wp_idx[i]], self.pos[i])) < WAYPOINT_RADIUS_M
+            {
+                self.wp_idx[i] += 1;
+                self.goal[i] = wps
+                    .get(self.wp_idx[i])
+                    .copied()
+                    .unwrap_or(self.final_goal[i]);
+            }
             if self.in_scene[i]
                 && self.arrival[i].is_none()
-                && norm(sub(self.goal[i], self.pos[i])) < self.r.arrival_radius
+                && self.wp_idx[i] == wps.len()
+                && norm(sub(self.final_goal[i], self.pos[i])) < self.r.arrival_radius
             {
                 self.arrival[i] = Some(t);
                 if self.r.leave_on_arrival {

@@ -47,6 +47,8 @@ pub struct SweepRow {
     pub pmds: usize,
     /// End time (last arrival of anyone), s, if all arrived.
     pub end_time_s: Option<f64>,
+    /// Last arrival among the agents that arrived, s (a lower bound when not all arrived).
+    pub last_arrival_s: Option<f64>,
     /// Last PMD arrival, s, if all PMDs arrived.
     pub pmd_end_time_s: Option<f64>,
     /// Mean PMD travel time, s.
@@ -110,6 +112,11 @@ pub fn sweep(
                         pmds: out.agents.iter().filter(|a| a.is_pmd).count(),
                         end_time_s: m.end_time_s,
                         pmd_end_time_s: m.pmd_end_time_s,
+                        last_arrival_s: out
+                            .agents
+                            .iter()
+                            .filter_map(|a| a.arrival_s)
+                            .reduce(f64::max),
                         mean_pmd_travel_s: (!pmd_travel.is_empty())
                             .then(|| pmd_travel.iter().sum::<f64>() / pmd_travel.len() as f64),
                         arrived: m.arrived,

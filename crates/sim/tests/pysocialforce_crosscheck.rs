@@ -111,6 +111,10 @@ fn preset(name: &str, pmd: &str, steps: u64) -> Scenario {
     .unwrap();
     s.max_time_s = None;
     s.steps = Some(steps);
+    // waypoints are not a pysocialforce feature
+    for a in &mut s.agents {
+        a.waypoints.clear();
+    }
     s
 }
 
@@ -143,6 +147,7 @@ fn random_crowd(n: usize, seed: u64, groups: bool) -> Scenario {
             group: (groups && k % 4 != 3).then_some((k / 4) as u32),
             tau: None,
             desired_speed: None,
+            waypoints: Vec::new(),
         });
     }
     let mut s: Scenario = serde_json::from_str(r#"{"agents": []}"#).unwrap();
