@@ -1,0 +1,198 @@
+//! Times shyway-betweenness against networkit and (optionally) NetworkX on
+//! the same synthetic street grids and prints one table.
+//!
+//! ```text
+//! cargo run -p shyway-betweenness --release --example bench_vs_reference -- \
+//!     [--sides 30,60] [--repeat 3] [--threads N] [--networkx] [--networkx-max-nodes 1000]
+//! ```
+//!
+//! Needs `python3` with `pip install -r tests/reference/requirements-bc.txt`.
+//! Reference times are measured inside Python around the computation only
+//! (graph construction excluded); ours cover `betweenness(&csr)` (edges and
+//! nodes, including the per-call preprocessing). Best of `--repeat` runs.
+//! NetworkX is very slow (~150 s on 3,600 nodes), so `--networkx` runs it
+//! only on graphs with at most `--networkx-max-nodes` nodes, edges only.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use std::time::Instant;
+
+use shyway_betweenness::testgraph::{GridParams, street_grid};
+use shyway_betweenness::{Csr, betweenness};
+
+struct Args {
+    sides: Vec<usize>,
+    repeat: usize,
+    threads: Option<usize>,
+    networkx: bool,
+    networkx_max_nodes: usize,
+}
+
+fn parse_args() -> Args {
+    let mut a = Args {
+        sides: vec![30, 60],
+        repeat: 3,
+        threads: None,
+        networkx: false,
+        networkx_max_nodes: 1000,
+    };
+    let mut it = std::env::args().skip(1);
+    let usage = "usage: bench_vs_reference [--sides 30,60] [--repeat N] [--threads N] \
+                 [--networkx] [--networkx-max-nodes N]";
+    while let Some(arg) = it.next() {
+        let mut value = || {
+            it.next()
+                .unwrap_or_else(|| panic!("{arg} needs a value\n{usage}"))
+        };
+        match arg.as_str() {
+            "--sides" => {
+                a.sides = value()
+                    .split(',')
+                    .map(|s| s.trim().parse().expect("--sides: comma-separated integers"))
+                    .collect();
+            }
+            "--repeat" => a.repeat = value().parse().expect("--repeat: integer"),
+            "--threads" => a.threads = Some(value().parse().expect("--threads: integer")),
+            "--networkx" => a.networkx = true,
+            "--networkx-max-nodes" => {
+                a.networkx_max_nodes = value().parse().expect("--networkx-max-nodes: integer");
+            }
+            "-h" | "--help" => {
+                println!("{usage}");
+                std::process::exit(0);
+            }
+            other => panic!("unknown argument {other}\n{usage}"),
+        }
+    }
+    a.repeat = a.repeat.max(1);
+    a
+}
+
+fn fmt_secs(s: Option<f64>) -> String {
+    s.map_or_else(|| "-".to_owned(), |s| format!("{s:.3}"))
+}
+
+fn fmt_ratio(r: Option<f64>) -> String {
+    r.map_or_else(|| "-".to_owned(), |r| format!("{r:.1}x"))
+}
+
+fn fmt_dev(d: Option<common::Deviation>) -> String {
+    d.map_or_else(
+        || "-".to_owned(),
+        |d| format!("{:.1e}/{:.1e}", d.max_abs, d.max_rel),
+    )
+}
+
+fn main() {
+    let args = parse_args();
+    if let Some(t) = args.threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .expect("rayon pool");
+    }
+    let threads = rayon::current_num_threads();
+    let dir = common::temp_dir("bench");
+    let mut rows = Vec::new();
+    for &side in &args.sides {
+        let tg = street_grid(&GridParams::sized(side, side), 1);
+        let g = Csr::from_edges(tg.n, &tg.edges).expect("valid graph");
+        eprintln!("{side}x{side}: {} nodes, {} edges", tg.n, tg.edges.len());
+
+        let ours_bc = betweenness(&g); // warm-up, and the values to compare
+        let mut times = Vec::new();
+        for _ in 0..args.repeat {
+            let t0 = Instant::now();
+            let bc = betweenness(&g);
+            times.push(t0.elapsed().as_secs_f64());
+            assert_eq!(bc, ours_bc, "results must be deterministic");
+        }
+        let ours = times.iter().copied().fold(f64::INFINITY, f64::min);
+
+        let path = dir.join(format!("grid{side}.json"));
+        common::write_graph(&path, tg.n, &tg.edges, None);
+        let repeat = args.repeat.to_string();
+        let threads_arg = threads.to_string();
+        eprintln!("  networkit ...");
+        let nk = common::run_script(
+            "networkit_bc.py",
+            &path,
+            &["--repeat", &repeat, "--threads", &threads_arg],
+        );
+        let nk_secs = nk["seconds"].as_f64();
+        let nk_dev = common::deviation(&ours_bc.edges, &common::floats(&nk, "edge_bc"));
+        let nk_node_dev = common::deviation(&ours_bc.nodes, &common::floats(&nk, "node_bc"));
+
+        let (nx_secs, nx_dev) = if args.networkx && tg.n <= args.networkx_max_nodes {
+            eprintln!("  networkx (slow) ...");
+            let nx = common::run_script("networkx_bc.py", &path, &["--what", "edges"]);
+            let dev = common::deviation(&ours_bc.edges, &common::floats(&nx, "edge_bc"));
+            (nx["edge_seconds"].as_f64(), Some(dev))
+        } else {
+            (None, None)
+        };
+        rows.push((
+            format!("grid {side}x{side}"),
+            tg.n,
+            tg.edges.len(),
+            ours,
+            nk_secs,
+            nx_secs,
+            nk_dev,
+            nk_node_dev,
+            nx_dev,
+        ));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+
+    println!();
+    println!(
+        "exact edge betweenness, {threads} threads, best of {} runs (networkx: 1 run, single-threaded)",
+        args.repeat
+    );
+    println!(
+        "{:<12} {:>6} {:>6} | {:>9} {:>9} {:>7} | {:>9} {:>7} | {:>17} {:>17} {:>17}",
+        "graph",
+        "nodes",
+        "edges",
+        "shyway s",
+        "nk s",
+        "nk/ours",
+        "nx s",
+        "nx/ours",
+        "edge dev nk a/r",
+        "node dev nk a/r",
+        "edge dev nx a/r"
+    );
+    for (name, n, m, ours, nk, nx, nk_dev, nk_node_dev, nx_dev) in rows {
+        println!(
+            "{:<12} {:>6} {:>6} | {:>9.3} {:>9} {:>7} | {:>9} {:>7} | {:>17} {:>17} {:>17}",
+            name,
+            n,
+            m,
+            ours,
+            fmt_secs(nk),
+            fmt_ratio(nk.map(|t| t / ours)),
+            fmt_secs(nx),
+            fmt_ratio(nx.map(|t| t / ours)),
+            fmt_dev(Some(nk_dev)),
+            fmt_dev(Some(nk_node_dev)),
+            fmt_dev(nx_dev),
+        );
+        for (what, d) in [
+            ("networkit edges", Some(nk_dev)),
+            ("networkit nodes", Some(nk_node_dev)),
+            ("networkx edges", nx_dev),
+        ] {
+            if let Some(d) = d
+                && d.violations > 0
+            {
+                println!(
+                    "  WARNING: {what}: {} values beyond tolerance",
+                    d.violations
+                );
+            }
+        }
+    }
+}

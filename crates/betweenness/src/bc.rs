@@ -1,0 +1,870 @@
+//! Brandes betweenness centrality with NetworkX 3.x semantics.
+//!
+//! # What exactly is computed
+//!
+//! The graph is treated like NetworkX's `nx.MultiDiGraph` with one edge per
+//! [`Csr`] edge (added in edge-id order, key = edge id, attribute `length`):
+//!
+//! * **Shortest-path search.** Dijkstra from every source over *node pairs*:
+//!   parallel edges `u -> v` are collapsed to their minimum length, as
+//!   NetworkX's weight function on a multigraph takes the minimum over keys.
+//!   Path counts use exact `f64` equality of tentative distances
+//!   (`dist[v] + len == dist[w]` is a tie: `sigma[w] += sigma[v]`).
+//! * **Accumulation** (Brandes) per node pair `(v, w)`.
+//! * **Rescaling** for directed, normalised betweenness: pair values are
+//!   multiplied by `1 / (k (n - 1))` with `k` the number of sources (`k = n`
+//!   for the exact variant), node values (endpoints excluded) by
+//!   `1 / ((n - 1)(n - 2))`; no rescaling when `n < 2` (edges) or `n < 3`
+//!   (nodes), as in NetworkX.
+//! * **Multigraph keys** (`_add_edge_keys`): the value of pair `(u, v)` is split
+//!   equally among the parallel edges whose length equals the pair's minimum;
+//!   longer parallel edges get `0`.
+//! * **Self-loops get `0`** and are ignored by the search. This matches
+//!   NetworkX for self-loops of positive length; for a self-loop of length
+//!   `0` NetworkX double-counts the loop node's paths (an artefact of its tie
+//!   test hitting the loop), and this crate deliberately does not copy that.
+//!
+//! Graphs whose lengths are all positive and not negligible against the
+//! total length (the normal case for streets) take a fast path. Otherwise
+//! (zero-length edges) the search reproduces NetworkX's heap discipline
+//! exactly — a binary heap of `(dist, push counter)` with lazy deletion, and
+//! NetworkX's treatment of ties that reach already settled nodes — so that
+//! even then the results agree.
+//!
+//! Results are deterministic: sources are split into a fixed number of
+//! chunks, independent of the number of threads, and chunk sums are added in
+//! order.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use rayon::prelude::*;
+
+use crate::csr::Csr;
+use crate::heap::RadixHeap;
+use crate::rng::SplitMix64;
+
+/// Edge and node betweenness from one pass of Brandes' algorithm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Betweenness {
+    /// Normalised edge betweenness, indexed by edge id (NetworkX's
+    /// `edge_betweenness_centrality(G, weight="length", normalized=True)`).
+    pub edges: Vec<f64>,
+    /// Normalised node betweenness without endpoints, indexed by node id
+    /// (NetworkX's `betweenness_centrality(G, weight="length", normalized=True)`).
+    pub nodes: Vec<f64>,
+}
+
+/// Number of source chunks; fixed so that results do not depend on the
+/// number of threads.
+const CHUNKS: usize = 32;
+
+/// Arc of the collapsed (one arc per node pair) adjacency.
+#[derive(Debug, Clone, Copy)]
+struct Arc {
+    /// Minimum length in metres over the parallel edges of this node pair.
+    len: f64,
+    /// The other end: head for forward arcs, tail for reverse arcs.
+    node: u32,
+}
+
+/// The multigraph collapsed to node pairs, as NetworkX's search sees it.
+#[derive(Debug)]
+struct PairGraph {
+    n: usize,
+    /// Forward arcs of each node, in order of first occurrence of the pair
+    /// among the node's edges (NetworkX's adjacency order).
+    fwd_off: Vec<u32>,
+    fwd: Vec<Arc>,
+    /// Reverse arcs of each node; the position of an arc is its pair id.
+    rev_off: Vec<u32>,
+    rev: Vec<Arc>,
+    /// Pair id of each edge if the edge has its pair's minimum length, else `u32::MAX`.
+    edge_pair: Vec<u32>,
+    /// Number of minimum-length edges of each pair.
+    pair_keys: Vec<u32>,
+    /// Whether no tie can reach an already settled node (all lengths > 0 and
+    /// not absorbed by rounding), so that the pop order among equal distances
+    /// cannot change the result.
+    fast: bool,
+    /// Smallest and largest arc length (fast path bucket queue).
+    min_len: f64,
+    max_len: f64,
+}
+
+impl PairGraph {
+    fn new(g: &Csr) -> Self {
+        let n = g.node_count();
+        let m = g.edge_count();
+        const NONE: u32 = u32::MAX;
+        // Forward pairs in first-occurrence order; `slot[v]` = pair index of
+        // (u, v) while processing u, valid when `owner[v] == u`.
+        let mut owner = vec![NONE; n];
+        let mut slot = vec![0u32; n];
+        let mut fwd_off = Vec::with_capacity(n + 1);
+        let mut fwd: Vec<Arc> = Vec::with_capacity(m);
+        let mut fwd_tail: Vec<u32> = Vec::with_capacity(m);
+        let mut edge_fwd = vec![NONE; m];
+        fwd_off.push(0u32);
+        for u in 0..n as u32 {
+            for e in g.out_edges(u) {
+                if e.target == u {
+                    continue;
+                }
+                let v = e.target as usize;
+                if owner[v] == u {
+                    let a = &mut fwd[slot[v] as usize];
+                    if e.length < a.len {
+                        a.len = e.length;
+                    }
+                    edge_fwd[e.id as usize] = slot[v];
+                } else {
+                    owner[v] = u;
+                    slot[v] = fwd.len() as u32;
+                    edge_fwd[e.id as usize] = fwd.len() as u32;
+                    fwd.push(Arc {
+                        len: e.length,
+                        node: e.target,
+                    });
+                    fwd_tail.push(u);
+                }
+            }
+            fwd_off.push(fwd.len() as u32);
+        }
+        // Reverse arcs: counting sort of the pairs by head, stable in tail.
+        let pairs = fwd.len();
+        let mut rev_off = vec![0u32; n + 1];
+        for a in &fwd {
+            rev_off[a.node as usize + 1] += 1;
+        }
+        for v in 0..n {
+            rev_off[v + 1] += rev_off[v];
+        }
+        let mut fill = rev_off[..n].to_vec();
+        let mut rev = vec![Arc { len: 0.0, node: 0 }; pairs];
+        let mut fwd_to_rev = vec![0u32; pairs];
+        for (i, a) in fwd.iter().enumerate() {
+            let pos = &mut fill[a.node as usize];
+            rev[*pos as usize] = Arc {
+                len: a.len,
+                node: fwd_tail[i],
+            };
+            fwd_to_rev[i] = *pos;
+            *pos += 1;
+        }
+        let mut edge_pair = vec![NONE; m];
+        let mut pair_keys = vec![0u32; pairs];
+        for e in 0..m {
+            let f = edge_fwd[e];
+            if f != NONE && g.length(e as u32) == fwd[f as usize].len {
+                let p = fwd_to_rev[f as usize];
+                edge_pair[e] = p;
+                pair_keys[p as usize] += 1;
+            }
+        }
+        // Fast path iff every arc length exceeds the rounding slack of any
+        // distance: no shortest-path distance exceeds the sum of all arc
+        // lengths, and fl(d + w) > d when w > d * 2^-53.
+        let total: f64 = fwd.iter().map(|a| a.len).sum();
+        let min = fwd.iter().map(|a| a.len).fold(f64::INFINITY, f64::min);
+        let fast = fwd.is_empty() || (total.is_finite() && min > total * f64::EPSILON);
+        let max_len = fwd.iter().map(|a| a.len).fold(0.0, f64::max);
+        Self {
+            n,
+            fwd_off,
+            fwd,
+            rev_off,
+            rev,
+            edge_pair,
+            pair_keys,
+            fast,
+            min_len: min,
+            max_len,
+        }
+    }
+
+    #[inline]
+    fn fwd_arcs(&self, v: u32) -> &[Arc] {
+        let v = v as usize;
+        &self.fwd[self.fwd_off[v] as usize..self.fwd_off[v + 1] as usize]
+    }
+
+    #[inline]
+    fn rev_range(&self, v: u32) -> std::ops::Range<usize> {
+        let v = v as usize;
+        self.rev_off[v] as usize..self.rev_off[v + 1] as usize
+    }
+}
+
+/// How single-source searches order their nodes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Strategy {
+    /// Zero (or negligible) lengths: NetworkX's own heap discipline.
+    Exact,
+    /// Positive lengths, monotone radix heap.
+    Radix,
+    /// Positive lengths, bucket queue (Dial) with bucket width just below the
+    /// minimum arc length, so that a bucket's nodes are final when it is
+    /// reached: `bucket(d) = round(d * inv)`, `mask + 1` cyclic buckets.
+    Buckets { inv: f64, mask: usize },
+}
+
+/// Largest bucket count for [`Strategy::Buckets`].
+const MAX_BUCKETS: usize = 1 << 12;
+
+impl PairGraph {
+    fn strategy(&self) -> Strategy {
+        if !self.fast {
+            return Strategy::Exact;
+        }
+        if self.fwd.is_empty() {
+            return Strategy::Radix;
+        }
+        // Bucket width a hair below the minimum length, so that with rounding
+        // every relaxation from bucket `b` lands in a bucket `> b`.
+        let inv = (1.0 + 1e-6) / self.min_len;
+        let span = (self.max_len * inv).ceil() + 2.0;
+        if span > MAX_BUCKETS as f64 {
+            return Strategy::Radix;
+        }
+        // Empty buckets are scanned too: the queue pays off while the number
+        // of buckets a search sweeps stays within a few times the node count.
+        // Estimate the sweep from the farthest distance seen from a few nodes.
+        let probes = [0, self.n / 3, 2 * self.n / 3, self.n - 1];
+        let far = probes
+            .iter()
+            .map(|&s| self.max_distance_from(s as u32))
+            .fold(0.0, f64::max);
+        let total: f64 = self.fwd.iter().map(|a| a.len).sum();
+        if 2.0 * far * inv > 4.0 * self.n as f64 || total * inv >= (1u64 << 50) as f64 {
+            return Strategy::Radix;
+        }
+        Strategy::Buckets {
+            inv,
+            mask: (span as usize).next_power_of_two() - 1,
+        }
+    }
+
+    /// Largest finite shortest-path distance from `s` (plain Dijkstra).
+    fn max_distance_from(&self, s: u32) -> f64 {
+        let mut dist = vec![f64::INFINITY; self.n];
+        let mut heap = RadixHeap::new();
+        dist[s as usize] = 0.0;
+        heap.push(0, s);
+        let mut far = 0.0f64;
+        while let Some((key, v)) = heap.pop() {
+            let dv = dist[v as usize];
+            if key != dv.to_bits() {
+                continue;
+            }
+            far = far.max(dv);
+            for a in self.fwd_arcs(v) {
+                let nd = dv + a.len;
+                if nd < dist[a.node as usize] {
+                    dist[a.node as usize] = nd;
+                    heap.push(nd.to_bits(), a.node);
+                }
+            }
+        }
+        far
+    }
+}
+
+/// Search state for the exact (NetworkX heap order) path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Seen {
+    Unseen,
+    Tentative,
+    Settled,
+}
+
+/// Per-node search state, kept together for locality (one bounds check, one
+/// cache line).
+#[derive(Debug, Clone, Copy)]
+struct NodeState {
+    /// Tentative, then final, distance from the source in metres.
+    dist: f64,
+    /// Number of shortest paths from the source (NetworkX's `sigma`).
+    sigma: f64,
+    /// Brandes dependency (NetworkX's `delta`).
+    delta: f64,
+}
+
+const UNREACHED: NodeState = NodeState {
+    dist: f64::INFINITY,
+    sigma: 0.0,
+    delta: 0.0,
+};
+
+/// `round(x)` for `0 <= x < 2^51`, branch-free (no saturating cast).
+#[inline]
+fn round_small(x: f64) -> usize {
+    const MAGIC: f64 = 4_503_599_627_370_496.0; // 2^52
+    ((x + MAGIC).to_bits() - MAGIC.to_bits()) as usize
+}
+
+/// `x` if `cond`, else `0.0`, by bit masking (keeps hot loops branch-free).
+#[inline]
+fn keep_if(cond: bool, x: f64) -> f64 {
+    f64::from_bits(x.to_bits() & u64::from(cond).wrapping_neg())
+}
+
+/// Per-thread buffers, reused across sources.
+#[derive(Debug)]
+struct Scratch {
+    st: Vec<NodeState>,
+    /// Nodes in settling order (NetworkX's `S`); `order[0]` is the source.
+    order: Vec<u32>,
+    radix: RadixHeap,
+    slots: Vec<Vec<(u64, u32)>>,
+    // Exact path only.
+    seen: Vec<Seen>,
+    first_pred: Vec<u32>,
+    exact_heap: BinaryHeap<Reverse<(u64, u32, u32)>>,
+}
+
+impl Scratch {
+    fn new(n: usize, strategy: Strategy) -> Self {
+        let extra = if strategy == Strategy::Exact { n } else { 0 };
+        let slots = match strategy {
+            Strategy::Buckets { mask, .. } => (0..=mask).map(|_| Vec::new()).collect(),
+            _ => Vec::new(),
+        };
+        Self {
+            st: vec![UNREACHED; n],
+            order: Vec::with_capacity(n),
+            radix: RadixHeap::new(),
+            slots,
+            seen: vec![Seen::Unseen; extra],
+            first_pred: vec![0; extra],
+            exact_heap: BinaryHeap::with_capacity(extra),
+        }
+    }
+
+    fn run(
+        &mut self,
+        g: &PairGraph,
+        strategy: Strategy,
+        s: u32,
+        pair_acc: &mut [f64],
+        node_acc: &mut [f64],
+    ) {
+        match strategy {
+            Strategy::Exact => {
+                self.search_exact(g, s);
+                self.accumulate_exact(g, s, pair_acc, node_acc);
+            }
+            Strategy::Radix => {
+                self.search_radix(g, s);
+                self.accumulate_fast(g, pair_acc, node_acc);
+            }
+            Strategy::Buckets { inv, mask } => {
+                self.search_buckets(g, s, inv, mask);
+                self.accumulate_fast(g, pair_acc, node_acc);
+            }
+        }
+        for &w in &self.order {
+            self.st[w as usize] = UNREACHED;
+        }
+        if !self.seen.is_empty() {
+            for &w in &self.order {
+                self.seen[w as usize] = Seen::Unseen;
+            }
+        }
+        self.order.clear();
+    }
+
+    /// Dijkstra with path counting for positive lengths (see [`PairGraph::fast`]):
+    /// the pop order among equal distances cannot change the result.
+    fn search_radix(&mut self, g: &PairGraph, s: u32) {
+        let Self {
+            st, order, radix, ..
+        } = self;
+        radix.clear();
+        st[s as usize].dist = 0.0;
+        st[s as usize].sigma = 1.0;
+        radix.push(0.0f64.to_bits(), s);
+        while let Some((key, v)) = radix.pop() {
+            let sv = st[v as usize];
+            if key != sv.dist.to_bits() {
+                continue; // stale entry
+            }
+            order.push(v);
+            for a in g.fwd_arcs(v) {
+                let nd = sv.dist + a.len;
+                let w = &mut st[a.node as usize];
+                if nd < w.dist {
+                    w.dist = nd;
+                    w.sigma = sv.sigma;
+                    radix.push(nd.to_bits(), a.node);
+                } else if nd == w.dist {
+                    w.sigma += sv.sigma;
+                }
+            }
+        }
+    }
+
+    /// Same as [`search_radix`](Self::search_radix) with a bucket queue whose
+    /// buckets are final when reached; the relaxation is branch-free.
+    fn search_buckets(&mut self, g: &PairGraph, s: u32, inv: f64, mask: usize) {
+        let Self {
+            st, order, slots, ..
+        } = self;
+        st[s as usize].dist = 0.0;
+        st[s as usize].sigma = 1.0;
+        slots[0].push((0.0f64.to_bits(), s));
+        let mut live = 1usize;
+        let mut cur = 0usize;
+        while live > 0 {
+            let idx = cur & mask;
+            cur += 1;
+            if slots[idx].is_empty() {
+                continue;
+            }
+            let bucket = std::mem::take(&mut slots[idx]);
+            live -= bucket.len();
+            for &(key, v) in &bucket {
+                let sv = st[v as usize];
+                if key != sv.dist.to_bits() {
+                    continue; // stale entry
+                }
+                order.push(v);
+                for a in g.fwd_arcs(v) {
+                    let nd = sv.dist + a.len;
+                    let w = &mut st[a.node as usize];
+                    let improved = nd < w.dist;
+                    let counts = improved | (nd == w.dist);
+                    // improved: sigma = sv; tie: sigma += sv; else unchanged.
+                    w.sigma = keep_if(!improved, w.sigma) + keep_if(counts, sv.sigma);
+                    w.dist = nd.min(w.dist);
+                    let slot = &mut slots[round_small(nd * inv) & mask];
+                    slot.push((nd.to_bits(), a.node));
+                    slot.truncate(slot.len() - usize::from(!improved));
+                    live += usize::from(improved);
+                }
+            }
+            let mut bucket = bucket;
+            bucket.clear();
+            slots[idx] = bucket;
+        }
+    }
+
+    /// Literal transcription of NetworkX's `_single_source_dijkstra_path_basic`
+    /// (heap of `(dist, counter)`, `sigma[v] += sigma[pred]` on pop, ties to
+    /// settled nodes counted), minus the predecessor lists, which
+    /// [`accumulate_exact`](Self::accumulate_exact) re-derives.
+    fn search_exact(&mut self, g: &PairGraph, s: u32) {
+        let Self {
+            st,
+            order,
+            seen,
+            first_pred,
+            exact_heap: heap,
+            ..
+        } = self;
+        heap.clear();
+        let mut counter = 0u32;
+        st[s as usize].sigma = 1.0;
+        st[s as usize].dist = 0.0;
+        seen[s as usize] = Seen::Tentative;
+        first_pred[s as usize] = s;
+        heap.push(Reverse((0.0f64.to_bits(), counter, s)));
+        while let Some(Reverse((key, _, v))) = heap.pop() {
+            let vi = v as usize;
+            if seen[vi] == Seen::Settled {
+                continue;
+            }
+            st[vi].sigma += st[first_pred[vi] as usize].sigma;
+            seen[vi] = Seen::Settled;
+            order.push(v);
+            let dv = f64::from_bits(key);
+            for a in g.fwd_arcs(v) {
+                let w = a.node as usize;
+                let nd = dv + a.len;
+                let sw = seen[w];
+                if sw != Seen::Settled && (sw == Seen::Unseen || nd < st[w].dist) {
+                    st[w].dist = nd;
+                    seen[w] = Seen::Tentative;
+                    counter += 1;
+                    heap.push(Reverse((nd.to_bits(), counter, a.node)));
+                    st[w].sigma = 0.0;
+                    first_pred[w] = v;
+                } else if nd == st[w].dist {
+                    st[w].sigma += st[vi].sigma;
+                }
+            }
+        }
+    }
+
+    /// Brandes accumulation over `order` in reverse. The predecessors of `w`
+    /// are exactly the reached `v` with `dist[v] + len(v, w) == dist[w]`
+    /// (the set NetworkX collects in `P[w]`), found by re-scanning `w`'s
+    /// reverse arcs. With zero lengths a predecessor may come later in
+    /// `order` than `w` (NetworkX then loses its contribution; so do we).
+    fn accumulate_exact(
+        &mut self,
+        g: &PairGraph,
+        s: u32,
+        pair_acc: &mut [f64],
+        node_acc: &mut [f64],
+    ) {
+        let Self { st, order, .. } = self;
+        for &w in order.iter().rev() {
+            let wi = w as usize;
+            let dw = st[wi].dist;
+            let coeff = (1.0 + st[wi].delta) / st[wi].sigma;
+            let range = g.rev_range(w);
+            for (arc, acc) in g.rev[range.clone()].iter().zip(&mut pair_acc[range]) {
+                let v = &mut st[arc.node as usize];
+                if v.dist + arc.len == dw {
+                    let c = v.sigma * coeff;
+                    *acc += c;
+                    v.delta += c;
+                }
+            }
+            if w != s {
+                node_acc[wi] += st[wi].delta;
+            }
+        }
+    }
+
+    /// [`accumulate_exact`](Self::accumulate_exact) for positive lengths:
+    /// the source `order[0]` has no predecessors, and the inner loop is
+    /// branch-free (adding `0.0` for non-predecessors).
+    fn accumulate_fast(&mut self, g: &PairGraph, pair_acc: &mut [f64], node_acc: &mut [f64]) {
+        let Self { st, order, .. } = self;
+        for &w in order.iter().skip(1).rev() {
+            let wi = w as usize;
+            let sw = st[wi];
+            let coeff = (1.0 + sw.delta) / sw.sigma;
+            let range = g.rev_range(w);
+            for (arc, acc) in g.rev[range.clone()].iter().zip(&mut pair_acc[range]) {
+                let v = &mut st[arc.node as usize];
+                let c = keep_if(v.dist + arc.len == sw.dist, v.sigma * coeff);
+                *acc += c;
+                v.delta += c;
+            }
+            node_acc[wi] += sw.delta;
+        }
+    }
+}
+
+/// Raw (unscaled) pair and node sums over `sources`.
+fn raw_sums(g: &PairGraph, sources: &[u32], strategy: Strategy) -> (Vec<f64>, Vec<f64>) {
+    let pairs = g.rev.len();
+    let n = g.n;
+    if sources.is_empty() {
+        return (vec![0.0; pairs], vec![0.0; n]);
+    }
+    let chunk = sources.len().div_ceil(CHUNKS);
+    let parts: Vec<(Vec<f64>, Vec<f64>)> = sources
+        .par_chunks(chunk)
+        .map_init(
+            || Scratch::new(n, strategy),
+            |scratch, chunk| {
+                let mut pair_acc = vec![0.0; pairs];
+                let mut node_acc = vec![0.0; n];
+                for &s in chunk {
+                    scratch.run(g, strategy, s, &mut pair_acc, &mut node_acc);
+                }
+                (pair_acc, node_acc)
+            },
+        )
+        .collect();
+    let mut parts = parts.into_iter();
+    let (mut pair_sum, mut node_sum) = parts.next().unwrap_or_default();
+    for (p, q) in parts {
+        pair_sum.iter_mut().zip(&p).for_each(|(a, b)| *a += b);
+        node_sum.iter_mut().zip(&q).for_each(|(a, b)| *a += b);
+    }
+    (pair_sum, node_sum)
+}
+
+/// Scales raw sums like NetworkX's `_rescale` and splits pair values over
+/// parallel keys like `_add_edge_keys`. `sources = None` means all nodes.
+fn finish(g: &PairGraph, raw: (Vec<f64>, Vec<f64>), sources: Option<&[u32]>) -> Betweenness {
+    let (pair_raw, mut nodes) = raw;
+    let n = g.n;
+    let k = sources.map_or(n, <[u32]>::len);
+    // Edges: endpoints included, N = n.
+    let pair_scale = if n < 2 {
+        1.0
+    } else {
+        1.0 / (k as f64 * (n - 1) as f64)
+    };
+    let edges = g
+        .edge_pair
+        .iter()
+        .map(|&p| {
+            if p == u32::MAX {
+                0.0
+            } else {
+                let p = p as usize;
+                (pair_raw[p] * pair_scale) / f64::from(g.pair_keys[p])
+            }
+        })
+        .collect();
+    // Nodes: endpoints excluded, N = n - 1.
+    if n >= 3 {
+        let big_n = (n - 1) as f64;
+        match sources {
+            // NetworkX turns k == n into the exact case for nodes.
+            Some(src) if src.len() != n => {
+                let kf = src.len() as f64;
+                let scale_source = if src.len() > 1 {
+                    1.0 / ((kf - 1.0) * (big_n - 1.0))
+                } else {
+                    f64::NAN
+                };
+                let scale_nonsource = 1.0 / (kf * (big_n - 1.0));
+                let mut is_source = vec![false; n];
+                for &s in src {
+                    is_source[s as usize] = true;
+                }
+                for (v, b) in nodes.iter_mut().enumerate() {
+                    *b *= if is_source[v] {
+                        scale_source
+                    } else {
+                        scale_nonsource
+                    };
+                }
+            }
+            _ => {
+                let scale = 1.0 / (big_n * (big_n - 1.0));
+                nodes.iter_mut().for_each(|b| *b *= scale);
+            }
+        }
+    }
+    Betweenness { edges, nodes }
+}
+
+fn all_sources(n: usize) -> Vec<u32> {
+    (0..n as u32).collect()
+}
+
+/// Which search to use; `Auto` picks by the graph's lengths.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Force {
+    Auto,
+    #[cfg(test)]
+    Exact,
+    #[cfg(test)]
+    Radix,
+}
+
+pub(crate) fn betweenness_with(g: &Csr, force: Force) -> Betweenness {
+    let pg = PairGraph::new(g);
+    let sources = all_sources(pg.n);
+    let strategy = match force {
+        Force::Auto => pg.strategy(),
+        #[cfg(test)]
+        Force::Exact => Strategy::Exact,
+        #[cfg(test)]
+        Force::Radix if pg.fast => Strategy::Radix,
+        #[cfg(test)]
+        Force::Radix => Strategy::Exact,
+    };
+    let raw = raw_sums(&pg, &sources, strategy);
+    finish(&pg, raw, None)
+}
+
+/// Exact edge and node betweenness in one pass (see the [module docs](self)
+/// for the precise NetworkX-compatible semantics). Edge lengths are read from
+/// the graph, in metres.
+///
+/// ```
+/// use shyway_betweenness::{Csr, betweenness};
+/// // A one-way triangle 0 -> 1 -> 2 -> 0 of 100 m streets.
+/// let g = Csr::from_edges(3, &[(0, 1, 100.0), (1, 2, 100.0), (2, 0, 100.0)]).unwrap();
+/// let bc = betweenness(&g);
+/// // Each edge carries 3 of the 6 ordered pairs' shortest paths: 3 / (3 * 2).
+/// assert!(bc.edges.iter().all(|&b| (b - 0.5).abs() < 1e-12));
+/// // Each node is inside one of the 2 * 1 = 2 possible paths.
+/// assert!(bc.nodes.iter().all(|&b| (b - 0.5).abs() < 1e-12));
+/// ```
+pub fn betweenness(g: &Csr) -> Betweenness {
+    betweenness_with(g, Force::Auto)
+}
+
+/// Exact normalised edge betweenness, indexed by edge id; equal (up to
+/// floating-point summation order) to NetworkX's
+/// `nx.edge_betweenness_centrality(G, weight="length", normalized=True)` on
+/// the equivalent `nx.MultiDiGraph`. Lengths are in metres (only their ratios
+/// matter).
+///
+/// ```
+/// use shyway_betweenness::{Csr, edge_betweenness};
+/// // Two parallel 50 m edges 0 -> 1 share the pair's value; the 80 m one gets 0.
+/// let g = Csr::from_edges(2, &[(0, 1, 50.0), (0, 1, 80.0), (0, 1, 50.0)]).unwrap();
+/// assert_eq!(edge_betweenness(&g), vec![0.25, 0.0, 0.25]);
+/// ```
+pub fn edge_betweenness(g: &Csr) -> Vec<f64> {
+    betweenness(g).edges
+}
+
+/// Exact normalised node betweenness (endpoints excluded), indexed by node
+/// id; NetworkX's `nx.betweenness_centrality(G, weight="length",
+/// normalized=True)`.
+pub fn node_betweenness(g: &Csr) -> Vec<f64> {
+    betweenness(g).nodes
+}
+
+/// Betweenness from the given source nodes only, scaled like NetworkX's `k`
+/// option with exactly these sampled sources: pair sums are extrapolated by
+/// `n / k` and normalised by `1 / (n (n - 1))`, i.e. multiplied by
+/// `1 / (k (n - 1))`; node values use NetworkX's separate scales for source
+/// (`1 / ((k - 1)(n - 2))`) and non-source (`1 / (k (n - 2))`) nodes.
+///
+/// Sources should be distinct (NetworkX samples without replacement); a
+/// repeated source is counted as often as it is listed. An empty list gives
+/// all zeros.
+///
+/// # Panics
+/// If a source is not a node id.
+pub fn betweenness_from_sources(g: &Csr, sources: &[u32]) -> Betweenness {
+    let pg = PairGraph::new(g);
+    for &s in sources {
+        assert!(
+            (s as usize) < pg.n,
+            "source {s} is not a node id (n = {})",
+            pg.n
+        );
+    }
+    if sources.is_empty() {
+        return Betweenness {
+            edges: vec![0.0; g.edge_count()],
+            nodes: vec![0.0; pg.n],
+        };
+    }
+    let raw = raw_sums(&pg, sources, pg.strategy());
+    finish(&pg, raw, Some(sources))
+}
+
+/// `k` distinct nodes of `0..n`, uniformly at random and deterministic in
+/// `seed` (partial Fisher–Yates with SplitMix64); all nodes if `k >= n`.
+pub fn sample_sources(n: usize, k: usize, seed: u64) -> Vec<u32> {
+    let mut ids = all_sources(n);
+    let k = k.min(n);
+    let mut rng = SplitMix64::new(seed);
+    for i in 0..k {
+        let j = i + rng.below((n - i) as u64) as usize;
+        ids.swap(i, j);
+    }
+    ids.truncate(k);
+    ids.sort_unstable();
+    ids
+}
+
+/// Approximate normalised edge betweenness from `k` sources sampled with
+/// [`sample_sources`]`(n, k, seed)`, scaled like NetworkX's
+/// `edge_betweenness_centrality(G, k=k, weight="length")`: an unbiased
+/// estimate of [`edge_betweenness`]. `k >= n` gives the exact values, `k = 0`
+/// all zeros.
+///
+/// Measured on the 60 x 60 test street grid (3,600 nodes, ~7,600 edges,
+/// `examples/sampled_error.rs`), relative to the largest exact value: with
+/// `k = 360` (10 %) the mean absolute error is about 1.3 % and the maximum
+/// about 10 %; with `k = 900` (25 %) about 0.7 % and 4.5 %. Errors shrink like
+/// `1 / sqrt(k)`; rankings of the top edges are stable well before values are.
+pub fn edge_betweenness_sampled(g: &Csr, k: usize, seed: u64) -> Vec<f64> {
+    let sources = sample_sources(g.node_count(), k, seed);
+    betweenness_from_sources(g, &sources).edges
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tiny_cases() {
+        assert!(edge_betweenness(&Csr::from_edges(0, &[]).unwrap()).is_empty());
+        let one = Csr::from_edges(1, &[(0, 0, 3.0)]).unwrap();
+        assert_eq!(betweenness(&one).edges, vec![0.0]);
+        assert_eq!(betweenness(&one).nodes, vec![0.0]);
+        // Path 0 -> 1 -> 2.
+        let g = Csr::from_edges(3, &[(0, 1, 1.0), (1, 2, 1.0)]).unwrap();
+        let bc = betweenness(&g);
+        // Edge 0 lies on 0->1 and 0->2: 2 / 6.
+        assert_eq!(bc.edges, vec![2.0 / 6.0, 2.0 / 6.0]);
+        assert_eq!(bc.nodes, vec![0.0, 0.5, 0.0]);
+    }
+
+    #[test]
+    fn ties_split_paths() {
+        // Diamond 0 -> {1, 2} -> 3 with equal lengths, plus a zero-length edge.
+        let edges = [(0, 1, 1.0), (0, 2, 1.0), (1, 3, 1.0), (2, 3, 1.0)];
+        let bc = betweenness(&Csr::from_edges(4, &edges).unwrap());
+        // Pair 0->1: paths 0->1 and half of 0->3.
+        let e = 1.5 / 12.0;
+        assert_eq!(bc.edges, vec![e, e, e, e]);
+        assert_eq!(bc.nodes, vec![0.0, 0.5 / 6.0, 0.5 / 6.0, 0.0]);
+    }
+
+    #[test]
+    fn fast_and_exact_paths_agree_without_zero_lengths() {
+        let tg = crate::testgraph::street_grid(&crate::testgraph::GridParams::small(), 3);
+        let g = Csr::from_edges(tg.n, &tg.edges).unwrap();
+        let pg = PairGraph::new(&g);
+        assert!(pg.fast);
+        assert!(matches!(pg.strategy(), Strategy::Buckets { .. }));
+        let a = betweenness_with(&g, Force::Auto);
+        let b = betweenness_with(&g, Force::Exact);
+        let c = betweenness_with(&g, Force::Radix);
+        for other in [&b, &c] {
+            for (x, y) in a
+                .edges
+                .iter()
+                .zip(&other.edges)
+                .chain(a.nodes.iter().zip(&other.nodes))
+            {
+                assert!((x - y).abs() <= 1e-12 + 1e-9 * y.abs(), "{x} vs {y}");
+            }
+        }
+    }
+
+    #[test]
+    fn zero_lengths_take_the_exact_path() {
+        let g = Csr::from_edges(3, &[(0, 1, 0.0), (1, 2, 5.0)]).unwrap();
+        assert!(!PairGraph::new(&g).fast);
+        assert_eq!(PairGraph::new(&g).strategy(), Strategy::Exact);
+        let bc = betweenness(&g);
+        assert_eq!(bc.edges, vec![2.0 / 6.0, 2.0 / 6.0]);
+        // Zero-length self-loops get 0 (NetworkX would double count here).
+        let g = Csr::from_edges(2, &[(0, 0, 0.0), (0, 1, 1.0)]).unwrap();
+        assert_eq!(edge_betweenness(&g), vec![0.0, 0.5]);
+    }
+
+    #[test]
+    fn wide_length_range_falls_back_to_the_radix_heap() {
+        // 0.01 m next to 300 m would need too many buckets.
+        let mut tg = crate::testgraph::street_grid(&crate::testgraph::GridParams::small(), 8);
+        tg.edges[3].2 = 0.01;
+        let g = Csr::from_edges(tg.n, &tg.edges).unwrap();
+        let pg = PairGraph::new(&g);
+        assert_eq!(pg.strategy(), Strategy::Radix);
+        let a = betweenness_with(&g, Force::Auto);
+        let b = betweenness_with(&g, Force::Exact);
+        for (x, y) in a.edges.iter().zip(&b.edges) {
+            assert!((x - y).abs() <= 1e-12 + 1e-9 * y.abs(), "{x} vs {y}");
+        }
+    }
+
+    #[test]
+    fn sampling_all_nodes_is_exact_and_sampling_is_deterministic() {
+        let tg = crate::testgraph::street_grid(&crate::testgraph::GridParams::small(), 5);
+        let g = Csr::from_edges(tg.n, &tg.edges).unwrap();
+        let exact = edge_betweenness(&g);
+        let all = edge_betweenness_sampled(&g, tg.n + 10, 1);
+        for (x, y) in exact.iter().zip(&all) {
+            assert!((x - y).abs() <= 1e-12 + 1e-9 * y.abs());
+        }
+        assert_eq!(
+            edge_betweenness_sampled(&g, 20, 9),
+            edge_betweenness_sampled(&g, 20, 9)
+        );
+        assert!(edge_betweenness_sampled(&g, 0, 9).iter().all(|&b| b == 0.0));
+        let s = sample_sources(100, 10, 4);
+        assert_eq!(s.len(), 10);
+        assert!(s.windows(2).all(|w| w[0] < w[1]));
+    }
+}
