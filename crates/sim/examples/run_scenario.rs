@@ -18,5 +18,10 @@ fn main() {
         serde_json::from_slice(&std::fs::read(src).expect("read scenario")).expect("parse scenario")
     };
     let out = shyway_sim::run(&scenario, &shyway_sim::Limits::unlimited()).expect("run");
+    #[cfg(feature = "render")]
+    if let Some(png) = args.get(2) {
+        std::fs::write(png, shyway_sim::render::trajectories_png(&out, 900, 600))
+            .expect("write png");
+    }
     println!("{}", out.to_geojson());
 }

@@ -195,6 +195,13 @@ pub mod paper {
     }
 }
 
+/// Pairs whose common factor `exp(-d/B)` is below `exp(-SKIP_EXACT)` are skipped in exact mode
+/// (4e-18: no effect on a sum of O(1) terms beyond its last bit).
+pub const SKIP_EXACT: f64 = 40.0;
+/// ... and below `exp(-SKIP_GRID)` = 1e-6 in grid mode, which is approximate anyway (the measured
+/// cut-off error is orders of magnitude larger); saves most `atan2` calls.
+pub const SKIP_GRID: f64 = 13.8;
+
 /// Moussaid 2009 interaction in pysocialforce's arithmetic; `wrap` selects the wrapped angle.
 #[inline]
 pub(crate) fn social_core(
@@ -204,6 +211,19 @@ pub(crate) fn social_core(
     v_j: crate::geom::V2,
     wrap: bool,
 ) -> crate::geom::V2 {
+    social_core_skip(p_i, v_i, p_j, v_j, wrap, SKIP_EXACT)
+}
+
+/// [`social_core`] with a chosen skip exponent.
+#[inline]
+pub(crate) fn social_core_skip(
+    p_i: crate::geom::V2,
+    v_i: crate::geom::V2,
+    p_j: crate::geom::V2,
+    v_j: crate::geom::V2,
+    wrap: bool,
+    skip: f64,
+) -> crate::geom::V2 {
     use crate::geom::normalize;
     use pysf::{GAMMA, LAMBDA, N, N_PRIME};
     // pysocialforce: pos_diff = p_i - p_j, vel_diff = -(v_i - v_j)
@@ -211,11 +231,34 @@ pub(crate) fn social_core(
     let vd = [-(v_i[0] - v_j[0]), -(v_i[1] - v_j[1])]; // -1.0 * x == -x exactly
     let iv = [LAMBDA * vd[0] + dd[0], LAMBDA * vd[1] + dd[1]];
     let (it, il) = normalize(iv);
-    let mut theta = it[1].atan2(it[0]) - dd[1].atan2(dd[0]);
-    if wrap {
-        theta = paper::wrap_angle(theta);
-    }
     let b = GAMMA * il;
+    let q = dl / b;
+    if q > skip {
+        return [0.0, 0.0];
+    }
+    // |theta| >= |wrapped angle| >= |sin| (or pi/2 when |angle| > pi/2): skip without atan2 when
+    // even the wider (n = 2) Gaussian term is below exp(-skip)
+    let c = dd[0] * it[1] - dd[1] * it[0];
+    let d = dd[0] * it[0] + dd[1] * it[1];
+    let lower = if d > 0.0 {
+        c.abs()
+    } else {
+        std::f64::consts::FRAC_PI_2
+    };
+    if q + (N * b * lower).powi(2) > skip {
+        return [0.0, 0.0];
+    }
+    let theta = if wrap {
+        // the wrapped angle from e to t in one atan2 (equal to wrap(atan2 t - atan2 e))
+        let a = c.atan2(d);
+        if a <= -std::f64::consts::PI {
+            a + 2.0 * std::f64::consts::PI
+        } else {
+            a
+        }
+    } else {
+        it[1].atan2(it[0]) - dd[1].atan2(dd[0])
+    };
     let fv = (-dl / b - (N_PRIME * b * theta).powi(2)).exp();
     let sign = if theta > 0.0 {
         1.0

@@ -80,6 +80,36 @@ impl Grid {
         }
     }
 
+    /// The binned items, cell by cell.
+    pub(crate) fn items(&self) -> &[u32] {
+        &self.items
+    }
+
+    /// Index ranges into [`Grid::items`] covering the 3 x 3 cells around `p` (one per row).
+    #[inline]
+    pub(crate) fn row_ranges(&self, p: V2) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let fx = ((p[0] - self.x0) * self.inv).floor();
+        let fy = ((p[1] - self.y0) * self.inv).floor();
+        let ok = fx.is_finite() && fy.is_finite();
+        let (cx, cy) = if ok {
+            (fx as i64, fy as i64)
+        } else {
+            (-10, -10)
+        };
+        let (nx, ny) = (self.nx as i64, self.ny as i64);
+        let xa = (cx - 1).max(0);
+        let xb = (cx + 1).min(nx - 1);
+        ((cy - 1).max(0)..=(cy + 1).min(ny - 1))
+            .filter(move |_| ok && xa <= xb)
+            .map(move |y| {
+                let row = y * nx;
+                (
+                    self.start[(row + xa) as usize] as usize,
+                    self.start[(row + xb) as usize + 1] as usize,
+                )
+            })
+    }
+
     /// Call `f` with every item in the 3 x 3 cells around `p`.
     #[inline]
     pub(crate) fn for_each_near(&self, p: V2, mut f: impl FnMut(u32)) {

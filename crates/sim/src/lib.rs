@@ -15,7 +15,7 @@
 //! [`render::trajectories_png`].
 //!
 //! ## Neighbour search and its error
-//! Agent-agent forces use a uniform grid with a cut-off (default [`DEFAULT_CUTOFF_M`] = 5 m,
+//! Agent-agent forces use a uniform grid with a cut-off (default [`DEFAULT_CUTOFF_M`] = 10 m,
 //! centre to centre) or all pairs (`neighbours.mode = "exact"`; `auto`, the default, is exact up
 //! to [`scenario::AUTO_EXACT_MAX_AGENTS`] agents). See the crate README for the measured force
 //! error of the cut-off.

@@ -248,6 +248,49 @@ pub fn build_with(name: &str, pmd_type: &str, o: &PresetOptions) -> Result<Scena
     })
 }
 
+/// Benchmark crowd: `n` pedestrians at 0.3 per m^2 in a square of side `sqrt(n / 0.3)` between
+/// two walls (its top and bottom edges), half walking east and half west (1.0-1.4 m/s) to goals
+/// just beyond the opposite edge. Grid neighbours (`neighbours.mode = "grid"`), 100 steps.
+pub fn crowd(n: usize, seed: u64, model: Model) -> Scenario {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let side = (n as f64 / 0.3).sqrt().max(2.0);
+    let mut agents = Vec::with_capacity(n);
+    for k in 0..n {
+        let p = [
+            rng.random_range(0.0..side),
+            rng.random_range(0.5..side - 0.5),
+        ];
+        let east = k % 2 == 0;
+        let g = [
+            if east { side + 1.0 } else { -1.0 },
+            rng.random_range(0.5..side - 0.5),
+        ];
+        let sp = rng.random_range(1.0..1.4);
+        let (e, _) = normalize(sub(g, p));
+        agents.push(AgentSpec {
+            position: p,
+            velocity: [e[0] * sp, e[1] * sp],
+            goal: g,
+            kind: "pedestrian".into(),
+            group: None,
+            tau: None,
+            desired_speed: None,
+            waypoints: Vec::new(),
+        });
+    }
+    let mut s =
+        build_with("two_opposite", "type1", &PresetOptions::default()).expect("built-in preset");
+    s.agents = agents;
+    s.obstacles = vec![[0.0, 0.0, side, 0.0], [0.0, side, side, side]];
+    s.model = model;
+    s.max_time_s = None;
+    s.steps = Some(100);
+    s.dt = Some(0.4);
+    s.neighbours.mode = crate::NeighbourMode::Grid;
+    s.stop_when_arrived = Some(false);
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

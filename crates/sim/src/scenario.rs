@@ -39,7 +39,7 @@ pub const DEFAULT_DT_PAPER: f64 = 0.1;
 /// `auto` uses all pairs up to this many agents.
 pub const AUTO_EXACT_MAX_AGENTS: usize = 128;
 /// Default agent-agent cut-off of the grid mode, m.
-pub const DEFAULT_CUTOFF_M: f64 = 5.0;
+pub const DEFAULT_CUTOFF_M: f64 = 10.0;
 
 fn default_cutoff() -> f64 {
     DEFAULT_CUTOFF_M
@@ -52,7 +52,7 @@ pub struct Neighbours {
     /// `auto` (default), `grid` or `exact`.
     #[serde(default)]
     pub mode: NeighbourMode,
-    /// Cut-off distance of the grid mode (centre to centre), m. Default 5.
+    /// Cut-off distance of the grid mode (centre to centre), m. Default 10.
     #[serde(default = "default_cutoff")]
     pub cutoff_m: f64,
 }

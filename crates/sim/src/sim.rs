@@ -6,7 +6,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::forces::{paper, pysf};
+use crate::forces::{SKIP_EXACT, SKIP_GRID, paper, pysf, social_core_skip};
 use crate::geom::{V2, add, crossing, dot, nearest_on_segment, norm, normalize, scale, sub};
 use crate::grid::{Grid, SegmentIndex};
 use crate::metrics::{Acc, AgentMetrics, Approach, Metrics, SectionMetrics};
@@ -23,6 +23,17 @@ struct PassOut {
     f: V2,
     near: [f64; MAX_KINDS],
     nearest: (f64, u32),
+}
+
+/// Neighbour data in grid (or id) order, one cache line each.
+#[derive(Debug, Clone, Copy)]
+struct Nb {
+    p: V2,
+    v: V2,
+    e: V2,
+    speed: f64,
+    idx: u32,
+    kind: u32,
 }
 
 #[derive(Debug)]
@@ -248,43 +259,10 @@ impl Simulation {
         }
         let t = self.time();
         let dt = self.r.dt;
-        self.ids.clear();
-        self.ids
-            .extend((0..self.n as u32).filter(|&i| self.in_scene[i as usize]));
-        if self.model == Model::Paper {
-            for &i in &self.ids {
-                let i = i as usize;
-                self.edir[i] = normalize(sub(self.goal[i], self.pos[i])).0;
-                self.speed[i] = norm(self.vel[i]);
-            }
-        }
-        let grid = if self.r.exact {
-            None
-        } else {
-            Some(Grid::build(&self.pos, &self.ids, self.r.cutoff))
-        };
-        let mut buf = std::mem::take(&mut self.buf);
-        {
-            let this = &*self;
-            let g = grid.as_ref();
-            if this.ids.len() >= PAR_MIN_AGENTS {
-                this.ids
-                    .par_iter()
-                    .map(|&i| this.agent_pass(i as usize, g))
-                    .collect_into_vec(&mut buf);
-            } else {
-                buf.clear();
-                buf.extend(this.ids.iter().map(|&i| this.agent_pass(i as usize, g)));
-            }
-        }
+        let (force, buf) = self.compute_forces();
         self.metrics_on_state(t, &buf);
-        // group forces, in pysocialforce's order (coherence, repulsion, gaze)
-        let mut force: Vec<V2> = vec![[0.0; 2]; self.n];
-        for (k, &i) in self.ids.iter().enumerate() {
-            force[i as usize] = buf[k].f;
-        }
         self.buf = buf;
-        self.group_forces(&mut force);
+        let mut force = force;
         if self.noise > 0.0 && self.model == Model::Paper {
             for &i in &self.ids {
                 let (a, b) = gauss_pair(&mut self.rng);
@@ -337,9 +315,79 @@ impl Simulation {
         true
     }
 
+    /// Total force (m/s^2, without the optional noise) on every agent in the current state; zero
+    /// for agents not in the scene. Does not advance the simulation.
+    pub fn forces(&mut self) -> Vec<V2> {
+        let (f, buf) = self.compute_forces();
+        self.buf = buf;
+        f
+    }
+
+    fn compute_forces(&mut self) -> (Vec<V2>, Vec<PassOut>) {
+        self.ids.clear();
+        self.ids
+            .extend((0..self.n as u32).filter(|&i| self.in_scene[i as usize]));
+        if self.model == Model::Paper {
+            for &i in &self.ids {
+                let i = i as usize;
+                self.edir[i] = normalize(sub(self.goal[i], self.pos[i])).0;
+                self.speed[i] = norm(self.vel[i]);
+            }
+        }
+        let grid = if self.r.exact {
+            None
+        } else {
+            Some(Grid::build(&self.pos, &self.ids, self.r.cutoff))
+        };
+        let order: &[u32] = match &grid {
+            Some(g) => g.items(),
+            None => &self.ids,
+        };
+        let nbs: Vec<Nb> = order
+            .iter()
+            .map(|&j| {
+                let ju = j as usize;
+                Nb {
+                    p: self.pos[ju],
+                    v: self.vel[ju],
+                    e: self.edir[ju],
+                    speed: self.speed[ju],
+                    idx: j,
+                    kind: self.kind_of[ju] as u32,
+                }
+            })
+            .collect();
+        let mut buf = std::mem::take(&mut self.buf);
+        {
+            let this = &*self;
+            let g = grid.as_ref();
+            let nbs = &nbs[..];
+            if this.ids.len() >= PAR_MIN_AGENTS {
+                this.ids
+                    .par_iter()
+                    .map(|&i| this.agent_pass(i as usize, g, nbs))
+                    .collect_into_vec(&mut buf);
+            } else {
+                buf.clear();
+                buf.extend(
+                    this.ids
+                        .iter()
+                        .map(|&i| this.agent_pass(i as usize, g, nbs)),
+                );
+            }
+        }
+        // group forces, in pysocialforce's order (coherence, repulsion, gaze)
+        let mut force: Vec<V2> = vec![[0.0; 2]; self.n];
+        for (k, &i) in self.ids.iter().enumerate() {
+            force[i as usize] = buf[k].f;
+        }
+        self.group_forces(&mut force);
+        (force, buf)
+    }
+
     /// Forces from neighbours and environment on agent `i` (without group forces), plus the
     /// nearest-neighbour data for the metrics.
-    fn agent_pass(&self, i: usize, grid: Option<&Grid>) -> PassOut {
+    fn agent_pass(&self, i: usize, grid: Option<&Grid>, nbs: &[Nb]) -> PassOut {
         let mut out = PassOut {
             f: [0.0; 2],
             near: [f64::INFINITY; MAX_KINDS],
@@ -356,46 +404,57 @@ impl Simulation {
         let mut rep = [0.0f64; 2];
         let paper_model = self.model == Model::Paper;
         let e_i = self.edir[i];
-        let mut visit = |j: u32| {
-            let ju = j as usize;
+        let skip = if grid.is_some() {
+            SKIP_GRID
+        } else {
+            SKIP_EXACT
+        };
+        let mut visit = |nb: &Nb| {
+            let ju = nb.idx as usize;
             if ju == i {
                 return;
             }
-            let p_j = self.pos[ju];
+            let p_j = nb.p;
             let d = sub(p_i, p_j);
             let d2 = dot(d, d);
             if grid.is_some() && d2 >= cut2 {
                 return;
             }
             let dist = d2.sqrt();
-            let kj = self.kind_of[ju];
+            let kj = nb.kind as usize;
             if dist < out.near[kj] {
                 out.near[kj] = dist;
             }
             if dist < out.nearest.0 {
-                out.nearest = (dist, j);
+                out.nearest = (dist, nb.idx);
             }
             if frozen {
                 return;
             }
             if paper_model {
-                let s = paper::social(p_i, v_i, p_j, self.vel[ju]);
+                let s = social_core_skip(p_i, v_i, p_j, nb.v, true, skip);
                 soc[0] += s[0];
                 soc[1] += s[1];
-                let r = paper::ped_repulsion(d, self.speed[ju], self.edir[ju], e_i);
+                let r = paper::ped_repulsion(d, nb.speed, nb.e, e_i);
                 rep[0] += r[0];
                 rep[1] += r[1];
             } else {
-                let s = pysf::social(p_i, v_i, p_j, self.vel[ju]);
+                let s = social_core_skip(p_i, v_i, p_j, nb.v, false, skip);
                 soc[0] += s[0];
                 soc[1] += s[1];
             }
         };
         match grid {
-            Some(g) => g.for_each_near(p_i, &mut visit),
+            Some(g) => {
+                for (a, b) in g.row_ranges(p_i) {
+                    for nb in &nbs[a..b] {
+                        visit(nb);
+                    }
+                }
+            }
             None => {
-                for &j in &self.ids {
-                    visit(j);
+                for nb in nbs {
+                    visit(nb);
                 }
             }
         }
