@@ -1,0 +1,30 @@
+//! Shyway's core: the street graph of a city built from OpenStreetMap, the hazard model of
+//! socially acceptable PMD routing, and the routing itself.
+//!
+//! The crate does no I/O of its own (readers take `impl Read`) and knows nothing of HTTP.
+//!
+//! ```no_run
+//! use shyway_core::{build_graph, read_pbf, BuildOptions, Profile};
+//! let file = std::fs::File::open("config/milan.osm.pbf").unwrap();
+//! let data = read_pbf(std::io::BufReader::new(file)).unwrap();
+//! let graph = build_graph(&data, &Profile::type1(), &BuildOptions::default()).unwrap();
+//! println!("{} nodes, {} edges", graph.node_count(), graph.edge_count());
+//! ```
+
+pub mod build;
+pub mod geometry;
+pub mod graph;
+pub mod ids;
+pub mod osm;
+pub mod profile;
+pub mod snap;
+pub mod zones;
+
+pub use build::{BuildError, BuildOptions, KeepComponent, build_graph};
+pub use geometry::{BBox, LocalFrame, LonLat};
+pub use graph::{Edge, ImportReport, Node, StreetGraph};
+pub use ids::{EdgeIx, NodeIx, OsmNodeId, OsmWayId};
+pub use osm::{OsmData, OsmError, read_pbf};
+pub use profile::Profile;
+pub use snap::{Snap, TooFar};
+pub use zones::{Zone, ZoneKind, ZoneShape, ZoneSource, Zones, ZonesError};

@@ -1,0 +1,237 @@
+//! Reading OpenStreetMap `.osm.pbf` data from any byte stream.
+//!
+//! [`read_pbf`] keeps what routing and the hazard model need (highway ways with their tags,
+//! the coordinates of every node, and features that mark shared spaces); [`crate::build`]
+//! turns that into a [`crate::StreetGraph`] per profile.
+
+use crate::geometry::LonLat;
+use crate::ids::{OsmNodeId, OsmWayId};
+use crate::profile::TagLookup;
+use rayon::prelude::*;
+use rustc_hash::FxHashMap as HashMap;
+use std::io::Read;
+
+/// Errors while reading an OSM extract.
+#[derive(Debug, thiserror::Error)]
+pub enum OsmError {
+    /// The stream could not be decoded as OSM PBF (truncated, corrupt, not PBF at all).
+    #[error("not a readable OSM PBF file: {0}")]
+    Decode(String),
+    /// The file decoded but holds no ways tagged `highway`.
+    #[error("the file holds no highway ways ({nodes} nodes, {ways} ways in all)")]
+    NoHighways {
+        /// Nodes seen.
+        nodes: usize,
+        /// Ways seen.
+        ways: usize,
+    },
+}
+
+/// A `Result` whose error is [`OsmError`].
+pub type Result<T> = std::result::Result<T, OsmError>;
+
+/// One OSM way tagged `highway`, with all its tags.
+#[derive(Debug, Clone)]
+pub struct OsmWay {
+    /// The way's OSM id.
+    pub id: OsmWayId,
+    /// Node references in way order (some may be missing from the file).
+    pub nodes: Vec<OsmNodeId>,
+    /// All tags of the way, sorted by key.
+    pub tags: Vec<(String, String)>,
+}
+
+impl TagLookup for OsmWay {
+    fn tag(&self, key: &str) -> Option<&str> {
+        self.tags
+            .binary_search_by(|(k, _)| k.as_str().cmp(key))
+            .ok()
+            .map(|i| self.tags[i].1.as_str())
+    }
+}
+
+/// What the map itself marks as a shared space (pedestrian areas, squares, markets).
+#[derive(Debug, Clone)]
+pub struct MapFeature {
+    /// `node/ID` or `way/ID`.
+    pub source: String,
+    /// The tag that qualified it, e.g. `place=square`.
+    pub reason: String,
+    /// The feature's name, when tagged.
+    pub name: Option<String>,
+    /// Its outline (closed ways), or a single point (nodes and open ways' nodes).
+    pub outline: Vec<OsmNodeId>,
+    /// Position of node features.
+    pub point: Option<LonLat>,
+}
+
+/// The parts of an extract Shyway uses.
+#[derive(Debug, Default)]
+pub struct OsmData {
+    /// Coordinates of every node in the file.
+    pub nodes: HashMap<OsmNodeId, LonLat>,
+    /// Ways tagged `highway`, sorted by id.
+    pub ways: Vec<OsmWay>,
+    /// Shared-space features found in the map (for zones derived from the map).
+    pub shared_space_features: Vec<MapFeature>,
+    /// Number of ways of any kind in the file.
+    pub total_ways: usize,
+}
+
+/// Tags that mark a shared space in the map itself.
+fn shared_space_reason(tags: &dyn TagLookup) -> Option<String> {
+    let checks: [(&str, &[&str]); 4] = [
+        ("highway", &["pedestrian"]),
+        ("place", &["square"]),
+        ("amenity", &["marketplace"]),
+        ("area:highway", &["pedestrian"]),
+    ];
+    for (key, values) in checks {
+        if let Some(v) = tags.tag(key)
+            && values.contains(&v)
+        {
+            return Some(format!("{key}={v}"));
+        }
+    }
+    None
+}
+
+/// Reads an OSM PBF stream. Ways referencing nodes absent from the file are kept; the
+/// graph builder skips (and counts) the missing references.
+///
+/// Blocks are decoded in parallel; the result does not depend on the thread count.
+pub fn read_pbf(reader: impl Read + Send) -> Result<OsmData> {
+    let mut pbf = osmpbfreader::OsmPbfReader::new(StrictEof(reader));
+    // The decoder asserts on short reads and may index out of bounds on corrupt blocks;
+    // a bad file must be an error, never a crash.
+    let blobs = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        pbf.blobs().collect::<std::result::Result<Vec<_>, _>>()
+    }))
+    .map_err(|_| OsmError::Decode("the decoder failed on a malformed block".into()))?
+    .map_err(|e| OsmError::Decode(describe(&e)))?;
+    if blobs.is_empty() {
+        return Err(OsmError::Decode("empty file: no OSM data blocks".into()));
+    }
+    let parts = blobs
+        .par_iter()
+        .map(|blob| {
+            std::panic::catch_unwind(|| decode_blob(blob))
+                .unwrap_or_else(|_| Err(OsmError::Decode("malformed data block".into())))
+        })
+        .collect::<Result<Vec<Partial>>>()?;
+    let mut data = OsmData {
+        nodes: HashMap::with_capacity_and_hasher(
+            parts.iter().map(|p| p.nodes.len()).sum(),
+            Default::default(),
+        ),
+        ..OsmData::default()
+    };
+    for part in parts {
+        data.nodes.extend(part.nodes);
+        data.ways.extend(part.ways);
+        data.shared_space_features.extend(part.features);
+        data.total_ways += part.total_ways;
+    }
+    if data.ways.is_empty() {
+        return Err(OsmError::NoHighways {
+            nodes: data.nodes.len(),
+            ways: data.total_ways,
+        });
+    }
+    data.ways.sort_by_key(|w| w.id);
+    data.shared_space_features
+        .sort_by(|a, b| a.source.cmp(&b.source));
+    Ok(data)
+}
+
+/// Turns a short read inside a block into an error instead of a short buffer, which the
+/// decoder would otherwise assert on.
+struct StrictEof<R>(R);
+
+impl<R: Read> Read for StrictEof<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        match self.0.read(buf)? {
+            0 if !buf.is_empty() => Err(std::io::Error::new(
+                std::io::ErrorKind::UnexpectedEof,
+                "end of file",
+            )),
+            n => Ok(n),
+        }
+    }
+}
+
+#[derive(Default)]
+struct Partial {
+    nodes: Vec<(OsmNodeId, LonLat)>,
+    ways: Vec<OsmWay>,
+    features: Vec<MapFeature>,
+    total_ways: usize,
+}
+
+fn decode_blob(blob: &osmpbfreader::fileformat::Blob) -> Result<Partial> {
+    let block = osmpbfreader::primitive_block_from_blob(blob)
+        .map_err(|e| OsmError::Decode(describe(&e)))?;
+    let mut part = Partial::default();
+    for obj in osmpbfreader::blocks::iter(&block) {
+        absorb(&mut part, obj);
+    }
+    Ok(part)
+}
+
+fn describe(e: &osmpbfreader::Error) -> String {
+    match e {
+        osmpbfreader::Error::Io(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
+            "the file ends in the middle of a block (truncated?)".into()
+        }
+        other => other.to_string(),
+    }
+}
+
+fn absorb(data: &mut Partial, obj: osmpbfreader::OsmObj) {
+    match obj {
+        osmpbfreader::OsmObj::Node(n) => {
+            let pos = LonLat::new(n.lon(), n.lat());
+            let id = OsmNodeId(n.id.0);
+            if !n.tags.is_empty() {
+                if let Some(reason) = shared_space_reason(&n.tags) {
+                    data.features.push(MapFeature {
+                        source: format!("node/{}", id.0),
+                        reason,
+                        name: n.tags.tag("name").map(String::from),
+                        outline: Vec::new(),
+                        point: Some(pos),
+                    });
+                }
+            }
+            data.nodes.push((id, pos));
+        }
+        osmpbfreader::OsmObj::Way(w) => {
+            data.total_ways += 1;
+            let nodes: Vec<OsmNodeId> = w.nodes.iter().map(|n| OsmNodeId(n.0)).collect();
+            if let Some(reason) = shared_space_reason(&w.tags) {
+                // Pedestrian streets are routable too: they are both a way and a zone.
+                data.features.push(MapFeature {
+                    source: format!("way/{}", w.id.0),
+                    reason,
+                    name: w.tags.tag("name").map(String::from),
+                    outline: nodes.clone(),
+                    point: None,
+                });
+            }
+            if w.tags.tag("highway").is_some() {
+                let mut tags: Vec<(String, String)> = w
+                    .tags
+                    .iter()
+                    .map(|(k, v)| (k.to_string(), v.to_string()))
+                    .collect();
+                tags.sort();
+                data.ways.push(OsmWay {
+                    id: OsmWayId(w.id.0),
+                    nodes,
+                    tags,
+                });
+            }
+        }
+        osmpbfreader::OsmObj::Relation(_) => {}
+    }
+}

@@ -1,0 +1,43 @@
+//! The one `router()` of the service, with its middleware.
+
+use crate::error::AppError;
+use crate::routes;
+use crate::state::AppState;
+use axum::Router;
+use axum::error_handling::HandleErrorLayer;
+use axum::routing::get;
+use std::time::Duration;
+use tower::ServiceBuilder;
+use tower_http::trace::TraceLayer;
+
+/// Builds the service: every route and layer, around `state`.
+pub fn router(state: AppState) -> Router {
+    let limits = &state.config().limits;
+    let timeout = Duration::from_secs_f64(limits.request_timeout_s);
+    // Overload sheds with 503 + Retry-After instead of queueing without bound.
+    let bounded = ServiceBuilder::new()
+        .layer(HandleErrorLayer::new(overload_or_timeout))
+        .load_shed()
+        .concurrency_limit(limits.max_concurrent_requests)
+        .timeout(timeout);
+    Router::new()
+        .route("/health", get(routes::health::health))
+        .fallback(not_found)
+        .layer(bounded)
+        .layer(TraceLayer::new_for_http())
+        .with_state(state)
+}
+
+async fn overload_or_timeout(err: tower::BoxError) -> AppError {
+    if err.is::<tower::timeout::error::Elapsed>() {
+        AppError::Timeout("the request took longer than the configured timeout".into())
+    } else if err.is::<tower::load_shed::error::Overloaded>() {
+        AppError::Overloaded
+    } else {
+        AppError::Internal(err.to_string())
+    }
+}
+
+async fn not_found(uri: axum::http::Uri) -> AppError {
+    AppError::NotFound(format!("no endpoint at {}", uri.path()))
+}

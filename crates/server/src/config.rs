@@ -1,0 +1,218 @@
+//! Service configuration: a TOML file merged with command-line arguments and environment.
+//!
+//! Precedence, highest first: command line / environment (`SHYWAY_*`), the config file,
+//! the built-in defaults (the embedded default city).
+
+use serde::Deserialize;
+use shyway_core::Profile;
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+
+/// Errors while reading configuration.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The config file could not be read.
+    #[error("config file {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The config file is not valid TOML or has unknown keys.
+    #[error("config file {path}: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// What the parser said.
+        message: String,
+    },
+    /// A value is out of range.
+    #[error("config: {0}")]
+    Invalid(String),
+}
+
+/// A `Result` whose error is [`ConfigError`].
+pub type Result<T> = std::result::Result<T, ConfigError>;
+
+/// Per-request bounds.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Limits {
+    /// Largest request body in bytes.
+    pub max_body_bytes: usize,
+    /// Request timeout in seconds.
+    pub request_timeout_s: f64,
+    /// Requests served at once before new ones are shed with 503.
+    pub max_concurrent_requests: usize,
+    /// Largest side of a `/hazard-layer` box in metres.
+    pub max_box_side_m: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            max_body_bytes: 2 * 1024 * 1024,
+            request_timeout_s: 30.0,
+            max_concurrent_requests: 64,
+            max_box_side_m: 8000.0,
+        }
+    }
+}
+
+/// The configuration file's shape (`config/shyway.toml`).
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FileConfig {
+    /// Address to listen on.
+    pub listen: Option<SocketAddr>,
+    /// Map extract (`.osm.pbf`); relative paths are relative to the config file.
+    pub map: Option<PathBuf>,
+    /// Zones GeoJSON; relative paths are relative to the config file.
+    pub zones: Option<PathBuf>,
+    /// Display name of the city.
+    pub city: Option<String>,
+    /// Farthest a query point may be from the network, in metres.
+    pub snap_max_m: Option<f64>,
+    /// Request bounds.
+    #[serde(default)]
+    pub limits: Limits,
+    /// Profiles, replacing the built-in `type1` / `type2` of the same name.
+    #[serde(default)]
+    pub profiles: std::collections::BTreeMap<String, Profile>,
+    /// Emit JSON logs.
+    #[serde(default)]
+    pub json_logs: bool,
+}
+
+impl FileConfig {
+    /// Reads and parses a config file; relative data paths become relative to its folder.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.to_owned(),
+            source,
+        })?;
+        let mut cfg: FileConfig = toml::from_str(&text).map_err(|e| ConfigError::Parse {
+            path: path.to_owned(),
+            message: e.message().to_string(),
+        })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        for p in [&mut cfg.map, &mut cfg.zones].into_iter().flatten() {
+            if p.is_relative() {
+                *p = base.join(&*p);
+            }
+        }
+        Ok(cfg)
+    }
+}
+
+/// Where the map comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MapSource {
+    /// The Milan extract compiled into the binary.
+    Embedded,
+    /// A file on disk.
+    File(PathBuf),
+}
+
+/// Where zones come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ZonesSource {
+    /// The Milan zones compiled into the binary (with the embedded map only).
+    Embedded,
+    /// A GeoJSON file.
+    File(PathBuf),
+    /// Derived from the map's own tags.
+    FromMap,
+}
+
+/// The merged configuration the service runs with.
+#[derive(Debug, Clone)]
+pub struct Config {
+    /// Address to listen on.
+    pub listen: SocketAddr,
+    /// Map source.
+    pub map: MapSource,
+    /// Zones source.
+    pub zones: ZonesSource,
+    /// City name for `/health`.
+    pub city: String,
+    /// Snap limit in metres.
+    pub snap_max_m: f64,
+    /// Request bounds.
+    pub limits: Limits,
+    /// Routing profiles.
+    pub profiles: Vec<Profile>,
+    /// JSON logs.
+    pub json_logs: bool,
+}
+
+/// What the command line (or environment) overrides.
+#[derive(Debug, Clone, Default)]
+pub struct Overrides {
+    /// `--config`.
+    pub config: Option<PathBuf>,
+    /// `--map`.
+    pub map: Option<PathBuf>,
+    /// `--zones`.
+    pub zones: Option<PathBuf>,
+    /// `--listen`.
+    pub listen: Option<SocketAddr>,
+    /// `--json-logs`.
+    pub json_logs: bool,
+}
+
+impl Config {
+    /// Merges defaults, the config file (if any) and overrides.
+    pub fn resolve(o: &Overrides) -> Result<Self> {
+        let file = match &o.config {
+            Some(path) => FileConfig::load(path)?,
+            None => FileConfig::default(),
+        };
+        let map_path = o.map.clone().or(file.map.clone());
+        let zones_path = o.zones.clone().or(file.zones.clone());
+        let map = map_path
+            .clone()
+            .map_or(MapSource::Embedded, MapSource::File);
+        let zones = match (zones_path, &map) {
+            (Some(z), _) => ZonesSource::File(z),
+            (None, MapSource::Embedded) => ZonesSource::Embedded,
+            (None, MapSource::File(_)) => ZonesSource::FromMap,
+        };
+        let city = file.city.clone().unwrap_or_else(|| match &map {
+            MapSource::Embedded => "Milan".to_string(),
+            MapSource::File(p) => p
+                .file_name()
+                .and_then(|n| n.to_str())
+                .map(|n| n.trim_end_matches(".osm.pbf").to_string())
+                .unwrap_or_else(|| "custom".into()),
+        });
+        let snap_max_m = file.snap_max_m.unwrap_or(300.0);
+        if !(snap_max_m.is_finite() && snap_max_m > 0.0) {
+            return Err(ConfigError::Invalid(format!(
+                "snap_max_m must be a positive number of metres, got {snap_max_m}"
+            )));
+        }
+        let mut profiles = Profile::defaults();
+        for (name, mut p) in file.profiles {
+            p.name = name.clone();
+            match profiles.iter_mut().find(|q| q.name == name) {
+                Some(q) => *q = p,
+                None => profiles.push(p),
+            }
+        }
+        Ok(Config {
+            listen: o
+                .listen
+                .or(file.listen)
+                .unwrap_or_else(|| SocketAddr::from(([127, 0, 0, 1], 8080))),
+            map,
+            zones,
+            city,
+            snap_max_m,
+            limits: file.limits,
+            profiles,
+            json_logs: o.json_logs || file.json_logs,
+        })
+    }
+}

@@ -1,0 +1,97 @@
+//! One error type for every endpoint, one JSON shape: `{"code": "...", "message": "..."}`.
+
+use axum::Json;
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde::Serialize;
+
+/// An error a client sees. Each variant has a stable `code`.
+#[derive(Debug, thiserror::Error)]
+pub enum AppError {
+    /// A malformed or missing parameter.
+    #[error("{0}")]
+    InvalidQuery(String),
+    /// A well-formed parameter with a value out of range.
+    #[error("{0}")]
+    InvalidValue(String),
+    /// A box or request asks for more work than allowed.
+    #[error("{0}")]
+    TooBig(String),
+    /// A point is too far from the street network.
+    #[error("{0}")]
+    NoSegment(String),
+    /// No route exists between the points.
+    #[error("{0}")]
+    NoRoute(String),
+    /// The request body is over the limit.
+    #[error("{0}")]
+    PayloadTooLarge(String),
+    /// The request body is not JSON.
+    #[error("{0}")]
+    UnsupportedMediaType(String),
+    /// No such resource.
+    #[error("{0}")]
+    NotFound(String),
+    /// Too many requests at once.
+    #[error("the service is busy, try again shortly")]
+    Overloaded,
+    /// The request took longer than allowed.
+    #[error("{0}")]
+    Timeout(String),
+    /// A bug or an I/O failure: logged, never shown in detail.
+    #[error("internal error")]
+    Internal(String),
+}
+
+/// A `Result` whose error is [`AppError`].
+pub type Result<T> = std::result::Result<T, AppError>;
+
+/// The JSON body of every error.
+#[derive(Debug, Serialize)]
+pub struct ErrorBody {
+    /// Stable machine-readable code.
+    pub code: &'static str,
+    /// Human-readable explanation.
+    pub message: String,
+}
+
+impl AppError {
+    /// The stable code and HTTP status of this error.
+    pub fn code_and_status(&self) -> (&'static str, StatusCode) {
+        match self {
+            AppError::InvalidQuery(_) => ("InvalidQuery", StatusCode::BAD_REQUEST),
+            AppError::InvalidValue(_) => ("InvalidValue", StatusCode::BAD_REQUEST),
+            AppError::TooBig(_) => ("TooBig", StatusCode::BAD_REQUEST),
+            AppError::NoSegment(_) => ("NoSegment", StatusCode::UNPROCESSABLE_ENTITY),
+            AppError::NoRoute(_) => ("NoRoute", StatusCode::UNPROCESSABLE_ENTITY),
+            AppError::PayloadTooLarge(_) => ("PayloadTooLarge", StatusCode::PAYLOAD_TOO_LARGE),
+            AppError::UnsupportedMediaType(_) => {
+                ("UnsupportedMediaType", StatusCode::UNSUPPORTED_MEDIA_TYPE)
+            }
+            AppError::NotFound(_) => ("NotFound", StatusCode::NOT_FOUND),
+            AppError::Overloaded => ("Overloaded", StatusCode::SERVICE_UNAVAILABLE),
+            AppError::Timeout(_) => ("Timeout", StatusCode::SERVICE_UNAVAILABLE),
+            AppError::Internal(_) => ("Internal", StatusCode::INTERNAL_SERVER_ERROR),
+        }
+    }
+}
+
+impl IntoResponse for AppError {
+    fn into_response(self) -> Response {
+        let (code, status) = self.code_and_status();
+        let message = match &self {
+            AppError::Internal(detail) => {
+                tracing::error!(detail, "internal error");
+                "internal error".to_string()
+            }
+            other => other.to_string(),
+        };
+        let mut response = (status, Json(ErrorBody { code, message })).into_response();
+        if matches!(self, AppError::Overloaded | AppError::Timeout(_)) {
+            response
+                .headers_mut()
+                .insert(header::RETRY_AFTER, HeaderValue::from_static("1"));
+        }
+        response
+    }
+}

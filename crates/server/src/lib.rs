@@ -1,0 +1,17 @@
+//! The Shyway service: configuration, city loading, the axum router and the command line.
+//!
+//! Domain logic lives in `shyway-core` and `shyway-sim`; this crate turns HTTP and
+//! command-line input into calls to them.
+
+pub mod app;
+pub mod city;
+pub mod cli;
+pub mod config;
+pub mod embedded;
+pub mod error;
+pub mod routes;
+pub mod serve;
+pub mod state;
+
+pub use app::router;
+pub use state::AppState;

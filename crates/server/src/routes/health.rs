@@ -1,0 +1,52 @@
+//! `GET /health`: liveness, graph counts and data attribution.
+
+use crate::embedded::ATTRIBUTION;
+use crate::state::AppState;
+use axum::Json;
+use axum::extract::State;
+use serde_json::{Value, json};
+use shyway_core::ZoneKind;
+
+/// Reports status, the city, graph counts per profile, the zones in use and attribution.
+pub async fn health(State(state): State<AppState>) -> Json<Value> {
+    let city = state.city();
+    let graphs: serde_json::Map<String, Value> = city
+        .graphs
+        .iter()
+        .map(|(name, g)| {
+            let r = g.report();
+            (
+                name.clone(),
+                json!({
+                    "nodes": r.nodes,
+                    "edges": r.edges,
+                    "total_length_km": (r.total_length_m / 10.0).round() / 100.0,
+                    "ways_used": r.ways_used,
+                    "skipped_refs": r.skipped_refs,
+                    "components_dropped": r.components_dropped,
+                    "bbox": g.bbox().to_array(),
+                }),
+            )
+        })
+        .collect();
+    let zones = &city.zones;
+    Json(json!({
+        "status": "ok",
+        "version": env!("CARGO_PKG_VERSION"),
+        "city": city.name,
+        "map": city.map_label,
+        "graphs": graphs,
+        "zones": {
+            "source": zones.source,
+            "shared_spaces": zones.count(ZoneKind::SharedSpace),
+            "intersections": zones.count(ZoneKind::Intersection),
+            "charging_stations": zones.count(ZoneKind::ChargingStation),
+        },
+        "load_ms": {
+            "parse": city.parse_time.as_millis() as u64,
+            "build": city.build_time.as_millis() as u64,
+        },
+        "uptime_s": (state.uptime_s() * 10.0).round() / 10.0,
+        "attribution": ATTRIBUTION,
+    }))
+}

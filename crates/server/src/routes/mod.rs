@@ -1,0 +1,3 @@
+//! HTTP handlers, one module per endpoint family.
+
+pub mod health;
