@@ -1,7 +1,7 @@
 //! Run a scenario JSON file and print the GeoJSON outcome.
 //!
 //! `cargo run -p shyway-sim --release --example run_scenario -- SCENARIO.json [OUT.png]`
-//! (a preset name instead of a file: `preset:NAME:PMD_TYPE`).
+//! (a preset instead of a file: `preset:NAME:PMD_TYPE[:MODEL]`).
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -10,10 +10,18 @@ fn main() {
         std::process::exit(2);
     };
     let scenario: shyway_sim::Scenario = if let Some(p) = src.strip_prefix("preset:") {
-        let mut it = p.splitn(2, ':');
+        let mut it = p.splitn(3, ':');
         let name = it.next().unwrap_or_default();
         let pmd = it.next().unwrap_or("type1");
-        shyway_sim::presets::build(name, pmd).expect("preset")
+        let model = match it.next() {
+            Some("pysocialforce") => shyway_sim::Model::Pysocialforce,
+            _ => shyway_sim::Model::Paper,
+        };
+        let o = shyway_sim::presets::PresetOptions {
+            model,
+            ..Default::default()
+        };
+        shyway_sim::presets::build_with(name, pmd, &o).expect("preset")
     } else {
         serde_json::from_slice(&std::fs::read(src).expect("read scenario")).expect("parse scenario")
     };
