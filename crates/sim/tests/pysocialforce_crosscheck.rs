@@ -40,6 +40,8 @@ fn reference(name: &str, s: &Scenario) -> (Vec<Vec<[f64; 2]>>, usize) {
         String::from_utf8_lossy(&res.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap();
+    let _ = std::fs::remove_file(&inp);
+    let _ = std::fs::remove_file(&out);
     assert_eq!(v["pysocialforce_version"], "1.1.2");
     let pos: Vec<Vec<[f64; 2]>> = serde_json::from_value(v["positions"].clone()).unwrap();
     let stable = v["stable_steps"].as_u64().unwrap() as usize;
