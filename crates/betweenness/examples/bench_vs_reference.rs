@@ -3,8 +3,11 @@
 //!
 //! ```text
 //! cargo run -p shyway-betweenness --release --example bench_vs_reference -- \
-//!     [--sides 30,60] [--repeat 3] [--threads N] [--networkx] [--networkx-max-nodes 1000]
+//!     [--sides 30,60,60s] [--repeat 3] [--threads N] [--networkx] [--networkx-max-nodes 1000]
 //! ```
+//!
+//! A side `S` is the `S x S` test street grid (`testgraph::street_grid`, seed
+//! 1); `Ss` is the same grid with node ids shuffled, as in imported map data.
 //!
 //! Needs `python3` with `pip install -r tests/reference/requirements-bc.txt`.
 //! Reference times are measured inside Python around the computation only
@@ -18,11 +21,11 @@ mod common;
 
 use std::time::Instant;
 
-use shyway_betweenness::testgraph::{GridParams, street_grid};
+use shyway_betweenness::testgraph::{GridParams, shuffle_nodes, street_grid};
 use shyway_betweenness::{Csr, betweenness};
 
 struct Args {
-    sides: Vec<usize>,
+    sides: Vec<(usize, bool)>,
     repeat: usize,
     threads: Option<usize>,
     networkx: bool,
@@ -31,14 +34,14 @@ struct Args {
 
 fn parse_args() -> Args {
     let mut a = Args {
-        sides: vec![30, 60],
+        sides: vec![(30, false), (60, false), (60, true)],
         repeat: 3,
         threads: None,
         networkx: false,
         networkx_max_nodes: 1000,
     };
     let mut it = std::env::args().skip(1);
-    let usage = "usage: bench_vs_reference [--sides 30,60] [--repeat N] [--threads N] \
+    let usage = "usage: bench_vs_reference [--sides 30,60,60s] [--repeat N] [--threads N] \
                  [--networkx] [--networkx-max-nodes N]";
     while let Some(arg) = it.next() {
         let mut value = || {
@@ -49,7 +52,12 @@ fn parse_args() -> Args {
             "--sides" => {
                 a.sides = value()
                     .split(',')
-                    .map(|s| s.trim().parse().expect("--sides: comma-separated integers"))
+                    .map(|s| {
+                        let s = s.trim();
+                        let shuffled = s.ends_with('s');
+                        let side = s.trim_end_matches('s').parse();
+                        (side.expect("--sides: e.g. 30,60,60s"), shuffled)
+                    })
                     .collect();
             }
             "--repeat" => a.repeat = value().parse().expect("--repeat: integer"),
@@ -95,10 +103,15 @@ fn main() {
     let threads = rayon::current_num_threads();
     let dir = common::temp_dir("bench");
     let mut rows = Vec::new();
-    for &side in &args.sides {
-        let tg = street_grid(&GridParams::sized(side, side), 1);
+    for &(side, shuffled) in &args.sides {
+        let mut tg = street_grid(&GridParams::sized(side, side), 1);
+        let mut name = format!("grid {side}x{side}");
+        if shuffled {
+            tg = shuffle_nodes(&tg, 2);
+            name.push_str(" shuf");
+        }
         let g = Csr::from_edges(tg.n, &tg.edges).expect("valid graph");
-        eprintln!("{side}x{side}: {} nodes, {} edges", tg.n, tg.edges.len());
+        eprintln!("{name}: {} nodes, {} edges", tg.n, tg.edges.len());
 
         let ours_bc = betweenness(&g); // warm-up, and the values to compare
         let mut times = Vec::new();
@@ -110,7 +123,10 @@ fn main() {
         }
         let ours = times.iter().copied().fold(f64::INFINITY, f64::min);
 
-        let path = dir.join(format!("grid{side}.json"));
+        let path = dir.join(format!(
+            "grid{side}{}.json",
+            if shuffled { "s" } else { "" }
+        ));
         common::write_graph(&path, tg.n, &tg.edges, None);
         let repeat = args.repeat.to_string();
         let threads_arg = threads.to_string();
@@ -133,7 +149,7 @@ fn main() {
             (None, None)
         };
         rows.push((
-            format!("grid {side}x{side}"),
+            name,
             tg.n,
             tg.edges.len(),
             ours,
@@ -152,7 +168,7 @@ fn main() {
         args.repeat
     );
     println!(
-        "{:<12} {:>6} {:>6} | {:>9} {:>9} {:>7} | {:>9} {:>7} | {:>17} {:>17} {:>17}",
+        "{:<17} {:>6} {:>6} | {:>9} {:>9} {:>7} | {:>9} {:>7} | {:>17} {:>17} {:>17}",
         "graph",
         "nodes",
         "edges",
@@ -167,7 +183,7 @@ fn main() {
     );
     for (name, n, m, ours, nk, nx, nk_dev, nk_node_dev, nx_dev) in rows {
         println!(
-            "{:<12} {:>6} {:>6} | {:>9.3} {:>9} {:>7} | {:>9} {:>7} | {:>17} {:>17} {:>17}",
+            "{:<17} {:>6} {:>6} | {:>9.3} {:>9} {:>7} | {:>9} {:>7} | {:>17} {:>17} {:>17}",
             name,
             n,
             m,

@@ -68,10 +68,62 @@ struct Arc {
     node: u32,
 }
 
+/// Breadth-first order of the nodes over the graph's edges taken as
+/// undirected, components in order of their smallest node id: nearby nodes
+/// get nearby internal ids, which keeps the per-source scans cache-friendly
+/// whatever the input id order. Returns `(to_internal, to_external)`.
+fn locality_order(g: &Csr) -> (Vec<u32>, Vec<u32>) {
+    let n = g.node_count();
+    let mut deg = vec![0u32; n + 1];
+    for e in 0..g.edge_count() as u32 {
+        let (u, v, _) = g.edge(e);
+        deg[u as usize + 1] += 1;
+        deg[v as usize + 1] += 1;
+    }
+    for v in 0..n {
+        deg[v + 1] += deg[v];
+    }
+    let mut fill = deg[..n].to_vec();
+    let mut nbr = vec![0u32; 2 * g.edge_count()];
+    for e in 0..g.edge_count() as u32 {
+        let (u, v, _) = g.edge(e);
+        nbr[fill[u as usize] as usize] = v;
+        fill[u as usize] += 1;
+        nbr[fill[v as usize] as usize] = u;
+        fill[v as usize] += 1;
+    }
+    const NONE: u32 = u32::MAX;
+    let mut to_int = vec![NONE; n];
+    let mut to_ext = Vec::with_capacity(n);
+    for root in 0..n {
+        if to_int[root] != NONE {
+            continue;
+        }
+        to_int[root] = to_ext.len() as u32;
+        to_ext.push(root as u32);
+        let mut head = to_ext.len() - 1;
+        while head < to_ext.len() {
+            let v = to_ext[head] as usize;
+            head += 1;
+            for &w in &nbr[deg[v] as usize..deg[v + 1] as usize] {
+                if to_int[w as usize] == NONE {
+                    to_int[w as usize] = to_ext.len() as u32;
+                    to_ext.push(w);
+                }
+            }
+        }
+    }
+    (to_int, to_ext)
+}
+
 /// The multigraph collapsed to node pairs, as NetworkX's search sees it.
+/// Nodes are renumbered internally by [`locality_order`]; each node's arcs
+/// keep the order of its edges.
 #[derive(Debug)]
 struct PairGraph {
     n: usize,
+    /// External (caller's) node id to internal id.
+    to_int: Vec<u32>,
     /// Forward arcs of each node, in order of first occurrence of the pair
     /// among the node's edges (NetworkX's adjacency order).
     fwd_off: Vec<u32>,
@@ -105,13 +157,15 @@ impl PairGraph {
         let mut fwd: Vec<Arc> = Vec::with_capacity(m);
         let mut fwd_tail: Vec<u32> = Vec::with_capacity(m);
         let mut edge_fwd = vec![NONE; m];
+        let (to_int, to_ext) = locality_order(g);
         fwd_off.push(0u32);
         for u in 0..n as u32 {
-            for e in g.out_edges(u) {
-                if e.target == u {
+            for e in g.out_edges(to_ext[u as usize]) {
+                let target = to_int[e.target as usize];
+                if target == u {
                     continue;
                 }
-                let v = e.target as usize;
+                let v = target as usize;
                 if owner[v] == u {
                     let a = &mut fwd[slot[v] as usize];
                     if e.length < a.len {
@@ -124,7 +178,7 @@ impl PairGraph {
                     edge_fwd[e.id as usize] = fwd.len() as u32;
                     fwd.push(Arc {
                         len: e.length,
-                        node: e.target,
+                        node: target,
                     });
                     fwd_tail.push(u);
                 }
@@ -171,6 +225,7 @@ impl PairGraph {
         let max_len = fwd.iter().map(|a| a.len).fold(0.0, f64::max);
         Self {
             n,
+            to_int,
             fwd_off,
             fwd,
             rev_off,
@@ -549,7 +604,8 @@ impl Scratch {
     }
 }
 
-/// Raw (unscaled) pair and node sums over `sources`.
+/// Raw (unscaled) pair and node sums over `sources` (external ids); node
+/// sums are returned by external id.
 fn raw_sums(g: &PairGraph, sources: &[u32], strategy: Strategy) -> (Vec<f64>, Vec<f64>) {
     let pairs = g.rev.len();
     let n = g.n;
@@ -565,6 +621,7 @@ fn raw_sums(g: &PairGraph, sources: &[u32], strategy: Strategy) -> (Vec<f64>, Ve
                 let mut pair_acc = vec![0.0; pairs];
                 let mut node_acc = vec![0.0; n];
                 for &s in chunk {
+                    let s = g.to_int[s as usize];
                     scratch.run(g, strategy, s, &mut pair_acc, &mut node_acc);
                 }
                 (pair_acc, node_acc)
@@ -577,6 +634,8 @@ fn raw_sums(g: &PairGraph, sources: &[u32], strategy: Strategy) -> (Vec<f64>, Ve
         pair_sum.iter_mut().zip(&p).for_each(|(a, b)| *a += b);
         node_sum.iter_mut().zip(&q).for_each(|(a, b)| *a += b);
     }
+    // Node sums back to external ids.
+    let node_sum = g.to_int.iter().map(|&i| node_sum[i as usize]).collect();
     (pair_sum, node_sum)
 }
 
@@ -761,11 +820,20 @@ pub fn sample_sources(n: usize, k: usize, seed: u64) -> Vec<u32> {
 /// estimate of [`edge_betweenness`]. `k >= n` gives the exact values, `k = 0`
 /// all zeros.
 ///
-/// Measured on the 60 x 60 test street grid (3,600 nodes, ~7,600 edges,
-/// `examples/sampled_error.rs`), relative to the largest exact value: with
-/// `k = 360` (10 %) the mean absolute error is about 1.3 % and the maximum
-/// about 10 %; with `k = 900` (25 %) about 0.7 % and 4.5 %. Errors shrink like
-/// `1 / sqrt(k)`; rankings of the top edges are stable well before values are.
+/// Measured error (`examples/sampled_error.rs`, 60 x 60 test street grid
+/// with 3,600 nodes and 7,807 edges, mean of 5 seeds):
+///
+/// | k (of n) | mean abs err / mean | max abs err / max | rel err, top 1 % edges | top-100 overlap |
+/// |---|---|---|---|---|
+/// | 36 (1 %) | 32 % | 20 % | 8.7 % | 84 |
+/// | 180 (5 %) | 16 % | 9.9 % | 7.8 % | 92 |
+/// | 360 (10 %) | 12 % | 7.6 % | 4.5 % | 95 |
+/// | 900 (25 %) | 6.8 % | 3.8 % | 2.1 % | 97 |
+/// | 1800 (50 %) | 4.1 % | 2.5 % | 1.5 % | 98 |
+///
+/// Errors shrink roughly like `1 / sqrt(k)`; high-betweenness edges are
+/// estimated much better than the many low ones, and the time is
+/// proportional to `k`.
 pub fn edge_betweenness_sampled(g: &Csr, k: usize, seed: u64) -> Vec<f64> {
     let sources = sample_sources(g.node_count(), k, seed);
     betweenness_from_sources(g, &sources).edges
@@ -832,6 +900,34 @@ mod tests {
         // Zero-length self-loops get 0 (NetworkX would double count here).
         let g = Csr::from_edges(2, &[(0, 0, 0.0), (0, 1, 1.0)]).unwrap();
         assert_eq!(edge_betweenness(&g), vec![0.0, 0.5]);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+
+        /// Bucket queue, radix heap and the NetworkX-order search agree on
+        /// random multigraphs with positive float lengths.
+        #[test]
+        fn strategies_agree(
+            n in 1usize..20,
+            raw in proptest::collection::vec((0usize..20, 0usize..20, 1u32..400, proptest::bool::ANY), 0..70),
+        ) {
+            // Half of the lengths on a 0.5 m raster (ties), half arbitrary.
+            let edges: Vec<(u32, u32, f64)> = raw
+                .iter()
+                .map(|&(u, v, l, tie)| {
+                    let len = if tie { f64::from(l / 20) * 0.5 + 0.5 } else { f64::from(l) * 0.731 };
+                    ((u % n) as u32, (v % n) as u32, len)
+                })
+                .collect();
+            let g = Csr::from_edges(n, &edges).unwrap();
+            let a = betweenness_with(&g, Force::Auto);
+            for other in [betweenness_with(&g, Force::Exact), betweenness_with(&g, Force::Radix)] {
+                for (x, y) in a.edges.iter().zip(&other.edges).chain(a.nodes.iter().zip(&other.nodes)) {
+                    proptest::prop_assert!((x - y).abs() <= 1e-12 + 1e-9 * y.abs(), "{} vs {}", x, y);
+                }
+            }
+        }
     }
 
     #[test]

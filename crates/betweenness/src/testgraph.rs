@@ -179,3 +179,28 @@ pub fn street_grid(p: &GridParams, seed: u64) -> TestGraph {
     }
     TestGraph { n, edges, coords }
 }
+
+/// The same graph with node ids permuted at random (deterministic in
+/// `seed`), e.g. to mimic the arbitrary id order of imported map data.
+/// Edge ids and edge order are kept.
+pub fn shuffle_nodes(g: &TestGraph, seed: u64) -> TestGraph {
+    let mut rng = SplitMix64::new(seed ^ 0x5348_5957_4159_0002);
+    let mut perm: Vec<u32> = (0..g.n as u32).collect();
+    for i in (1..perm.len()).rev() {
+        let j = rng.below(i as u64 + 1) as usize;
+        perm.swap(i, j);
+    }
+    let mut coords = vec![(0.0, 0.0); g.n];
+    for (old, &new) in perm.iter().enumerate() {
+        coords[new as usize] = g.coords[old];
+    }
+    TestGraph {
+        n: g.n,
+        edges: g
+            .edges
+            .iter()
+            .map(|&(u, v, w)| (perm[u as usize], perm[v as usize], w))
+            .collect(),
+        coords,
+    }
+}

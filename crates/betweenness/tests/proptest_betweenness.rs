@@ -150,3 +150,23 @@ proptest! {
         close(&combined, &exact)?;
     }
 }
+
+#[test]
+fn node_ids_do_not_matter() {
+    use shyway_betweenness::testgraph::{GridParams, shuffle_nodes, street_grid};
+    let tg = street_grid(&GridParams::sized(15, 15), 21);
+    let shuffled = shuffle_nodes(&tg, 4);
+    let a = betweenness(&Csr::from_edges(tg.n, &tg.edges).unwrap());
+    let b = betweenness(&Csr::from_edges(shuffled.n, &shuffled.edges).unwrap());
+    // Edge ids are kept, so edge values must agree directly.
+    close(&a.edges, &b.edges).unwrap();
+    // Node values agree through the permutation, read off the edges' tails.
+    for (e, &(u, _, _)) in tg.edges.iter().enumerate() {
+        let pu = shuffled.edges[e].0;
+        let (x, y) = (a.nodes[u as usize], b.nodes[pu as usize]);
+        assert!(
+            (x - y).abs() <= 1e-12 + 1e-9 * y.abs(),
+            "node {u}: {x} vs {y}"
+        );
+    }
+}
