@@ -14,17 +14,23 @@
 pub mod build;
 pub mod geometry;
 pub mod graph;
+pub mod hazard;
 pub mod ids;
 pub mod osm;
 pub mod profile;
+pub mod route;
 pub mod snap;
+pub mod subnet;
+pub mod usage;
 pub mod zones;
 
 pub use build::{BuildError, BuildOptions, KeepComponent, build_graph};
 pub use geometry::{BBox, LocalFrame, LonLat};
 pub use graph::{Edge, ImportReport, Node, StreetGraph};
+pub use hazard::{HazardParams, Penalty};
 pub use ids::{EdgeIx, NodeIx, OsmNodeId, OsmWayId};
 pub use osm::{OsmData, OsmError, read_pbf};
 pub use profile::Profile;
+pub use route::{BcCache, BcMode, RouteError, RouteOutcome, RouteQuery, route};
 pub use snap::{Snap, TooFar};
 pub use zones::{Zone, ZoneKind, ZoneShape, ZoneSource, Zones, ZonesError};

@@ -76,6 +76,18 @@ impl SpatialIndex {
         (d <= max_m).then_some((NodeIx(hit.data), d))
     }
 
+    /// Nodes whose position lies in the box `[min, max]` of the local frame (metres).
+    pub fn nodes_in(&self, min: [f64; 2], max: [f64; 2]) -> Vec<NodeIx> {
+        let env = rstar::AABB::from_corners(min, max);
+        let mut out: Vec<NodeIx> = self
+            .nodes
+            .locate_in_envelope(&env)
+            .map(|p| NodeIx(p.data))
+            .collect();
+        out.sort_unstable();
+        out
+    }
+
     /// The nearest edge, if any, with its planar distance in metres.
     pub fn nearest_edge(&self, frame: &LocalFrame, p: LonLat) -> Option<(EdgeIx, f64)> {
         let q = frame.project(p);

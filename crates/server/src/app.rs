@@ -22,7 +22,13 @@ pub fn router(state: AppState) -> Router {
         .timeout(timeout);
     Router::new()
         .route("/health", get(routes::health::health))
+        .route(
+            "/route",
+            get(routes::route::get_route).post(routes::route::post_route),
+        )
+        .route("/hazard-layer", get(routes::hazard_layer::get_hazard_layer))
         .fallback(not_found)
+        .layer(axum::extract::DefaultBodyLimit::max(limits.max_body_bytes))
         .layer(bounded)
         .layer(TraceLayer::new_for_http())
         .with_state(state)

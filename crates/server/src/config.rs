@@ -47,6 +47,15 @@ pub struct Limits {
     pub max_concurrent_requests: usize,
     /// Largest side of a `/hazard-layer` box in metres.
     pub max_box_side_m: f64,
+    /// Most agents in one `/simulate` scenario.
+    pub max_agents: usize,
+    /// Most time steps of one `/simulate` run.
+    pub max_steps: u64,
+    /// Most trajectory samples (agents x (steps + 1)) of one `/simulate` run: bounds memory and
+    /// the size of the response.
+    pub max_samples: u64,
+    /// Wall time one `/simulate` run may take, in seconds; beyond it the request fails with 413.
+    pub max_wall_time_s: f64,
 }
 
 impl Default for Limits {
@@ -56,6 +65,36 @@ impl Default for Limits {
             request_timeout_s: 30.0,
             max_concurrent_requests: 64,
             max_box_side_m: 8000.0,
+            max_agents: 2000,
+            max_steps: 20_000,
+            max_samples: 2_000_000,
+            max_wall_time_s: 10.0,
+        }
+    }
+}
+
+/// Routing settings.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Routing {
+    /// Default sub-network box side in metres (the study: 5000).
+    pub box_m: f64,
+    /// Grid the box centre snaps to, in metres, so nearby queries share betweenness
+    /// (0: the exact midpoint, as the study).
+    pub box_snap_m: f64,
+    /// Sub-networks whose betweenness is kept in memory.
+    pub bc_cache_boxes: usize,
+    /// Largest sub-network (nodes) whose exact betweenness a request may ask for.
+    pub max_bc_nodes: usize,
+}
+
+impl Default for Routing {
+    fn default() -> Self {
+        Self {
+            box_m: 5000.0,
+            box_snap_m: 100.0,
+            bc_cache_boxes: 128,
+            max_bc_nodes: 20_000,
         }
     }
 }
@@ -77,6 +116,9 @@ pub struct FileConfig {
     /// Request bounds.
     #[serde(default)]
     pub limits: Limits,
+    /// Routing settings.
+    #[serde(default)]
+    pub routing: Routing,
     /// Profiles, replacing the built-in `type1` / `type2` of the same name.
     #[serde(default)]
     pub profiles: std::collections::BTreeMap<String, Profile>,
@@ -141,6 +183,8 @@ pub struct Config {
     pub snap_max_m: f64,
     /// Request bounds.
     pub limits: Limits,
+    /// Routing settings.
+    pub routing: Routing,
     /// Routing profiles.
     pub profiles: Vec<Profile>,
     /// JSON logs.
@@ -193,6 +237,12 @@ impl Config {
                 "snap_max_m must be a positive number of metres, got {snap_max_m}"
             )));
         }
+        let wall = file.limits.max_wall_time_s;
+        if !(wall.is_finite() && wall > 0.0 && wall <= 3600.0) {
+            return Err(ConfigError::Invalid(format!(
+                "limits.max_wall_time_s must be in (0, 3600] seconds, got {wall}"
+            )));
+        }
         let mut profiles = Profile::defaults();
         for (name, mut p) in file.profiles {
             p.name = name.clone();
@@ -211,6 +261,7 @@ impl Config {
             city,
             snap_max_m,
             limits: file.limits,
+            routing: file.routing,
             profiles,
             json_logs: o.json_logs || file.json_logs,
         })

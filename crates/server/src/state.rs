@@ -2,6 +2,7 @@
 
 use crate::city::City;
 use crate::config::Config;
+use shyway_core::BcCache;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -14,6 +15,7 @@ pub struct AppState {
 #[derive(Debug)]
 struct Inner {
     city: City,
+    bc_cache: BcCache,
     config: Config,
     started: Instant,
 }
@@ -23,6 +25,7 @@ impl AppState {
     pub fn new(city: City, config: Config) -> Self {
         Self {
             inner: Arc::new(Inner {
+                bc_cache: BcCache::new(config.routing.bc_cache_boxes),
                 city,
                 config,
                 started: Instant::now(),
@@ -33,6 +36,11 @@ impl AppState {
     /// The loaded city.
     pub fn city(&self) -> &City {
         &self.inner.city
+    }
+
+    /// Betweenness of recently used sub-networks.
+    pub fn bc_cache(&self) -> &BcCache {
+        &self.inner.bc_cache
     }
 
     /// The configuration in force.

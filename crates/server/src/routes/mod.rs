@@ -1,3 +1,6 @@
 //! HTTP handlers, one module per endpoint family.
 
+pub mod hazard_layer;
 pub mod health;
+pub mod params;
+pub mod route;

@@ -1,0 +1,541 @@
+//! Socially acceptable routing: equation (2)/(3) edge weights on the query's sub-network,
+//! searched with A*, next to the plain shortest route.
+
+use crate::geometry::{LonLat, haversine_m};
+use crate::graph::StreetGraph;
+use crate::hazard::{HazardParams, ProjectedZones};
+use crate::ids::{EdgeIx, NodeIx};
+use crate::snap::TooFar;
+use crate::subnet::{SquareBox, SubNetwork};
+use crate::usage::UsageDensity;
+use crate::zones::Zones;
+use rustc_hash::FxHashMap;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::Instant;
+
+/// Highway classes counted as busy main roads in exposure reports.
+pub const MAIN_ROADS: &[&str] = &[
+    "trunk",
+    "trunk_link",
+    "primary",
+    "primary_link",
+    "secondary",
+    "secondary_link",
+    "tertiary",
+    "tertiary_link",
+];
+
+/// How betweenness is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "mode")]
+pub enum BcMode {
+    /// Brandes from every node: equal to NetworkX.
+    Exact,
+    /// Brandes from `sources` sampled nodes, extrapolated (NetworkX's `k`).
+    Sampled {
+        /// Number of source nodes.
+        sources: usize,
+        /// RNG seed.
+        seed: u64,
+    },
+}
+
+/// Errors of a route query.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RouteError {
+    /// The origin or destination is too far from the network.
+    #[error("{which}: {source}")]
+    TooFar {
+        /// `origin` or `destination`.
+        which: &'static str,
+        /// Details.
+        source: TooFar,
+    },
+    /// Both points snap to the same node.
+    #[error("origin and destination snap to the same street node {0}; pick points farther apart")]
+    SamePoint(i64),
+    /// No path in the sub-network.
+    #[error(
+        "no route from {from} to {to} within the {side_m:.0} m sub-network of profile {profile}"
+    )]
+    NoRoute {
+        /// Origin OSM node.
+        from: i64,
+        /// Destination OSM node.
+        to: i64,
+        /// Box side in metres.
+        side_m: f64,
+        /// Profile.
+        profile: String,
+    },
+    /// A parameter is out of range.
+    #[error(transparent)]
+    Invalid(#[from] crate::hazard::InvalidParam),
+}
+
+/// Betweenness of one sub-network, shared by all queries that use the same box.
+#[derive(Debug)]
+pub struct SubnetBc {
+    /// The box.
+    pub square: SquareBox,
+    /// The sub-network.
+    pub net: SubNetwork,
+    /// Normalised edge betweenness, `1/(n(n-1))`, by local edge id.
+    pub bc_raw: Vec<f64>,
+    /// Time the betweenness took, in milliseconds.
+    pub compute_ms: f64,
+    /// How it was computed.
+    pub mode: BcMode,
+}
+
+impl SubnetBc {
+    /// Extracts the sub-network of `square` and computes its betweenness.
+    pub fn compute(graph: &StreetGraph, square: SquareBox, mode: BcMode) -> Self {
+        let net = SubNetwork::extract(graph, &square.bbox);
+        let t = Instant::now();
+        let bc_raw = match mode {
+            BcMode::Exact => shyway_betweenness::edge_betweenness(&net.csr),
+            BcMode::Sampled { sources, seed } => shyway_betweenness::edge_betweenness_sampled(
+                &net.csr,
+                sources.min(net.node_count()),
+                seed,
+            ),
+        };
+        SubnetBc {
+            square,
+            net,
+            bc_raw,
+            compute_ms: t.elapsed().as_secs_f64() * 1e3,
+            mode,
+        }
+    }
+
+    /// Betweenness min-max scaled to `[0, bc_max]`, by local edge id.
+    pub fn scaled(&self, bc_max: f64) -> Vec<f64> {
+        let (lo, hi) = self
+            .bc_raw
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &b| {
+                (lo.min(b), hi.max(b))
+            });
+        if hi > lo {
+            self.bc_raw
+                .iter()
+                .map(|b| (b - lo) / (hi - lo) * bc_max)
+                .collect()
+        } else {
+            vec![0.0; self.bc_raw.len()]
+        }
+    }
+}
+
+type BoxKey = (String, [i64; 4], BcMode);
+
+/// A bounded cache of sub-network betweenness, keyed by profile, box and mode.
+///
+/// Concurrent misses on the same key compute once; the least recently used entry goes
+/// when the cache is full.
+#[derive(Debug)]
+pub struct BcCache {
+    capacity: usize,
+    entries: Mutex<FxHashMap<BoxKey, (u64, Arc<OnceLock<Arc<SubnetBc>>>)>>,
+    clock: AtomicU64,
+    hits: AtomicU64,
+    misses: AtomicU64,
+}
+
+impl BcCache {
+    /// A cache holding at most `capacity` sub-networks (0 disables caching).
+    pub fn new(capacity: usize) -> Self {
+        Self {
+            capacity,
+            entries: Mutex::new(FxHashMap::default()),
+            clock: AtomicU64::new(0),
+            hits: AtomicU64::new(0),
+            misses: AtomicU64::new(0),
+        }
+    }
+
+    /// `(hits, misses)` so far.
+    pub fn stats(&self) -> (u64, u64) {
+        (
+            self.hits.load(Ordering::Relaxed),
+            self.misses.load(Ordering::Relaxed),
+        )
+    }
+
+    /// Entries held now.
+    pub fn len(&self) -> usize {
+        self.entries.lock().map(|e| e.len()).unwrap_or(0)
+    }
+
+    /// True when nothing is cached.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The betweenness of `square` for `profile`, computed on a miss. Returns whether it
+    /// was a hit.
+    pub fn get(
+        &self,
+        graph: &StreetGraph,
+        square: SquareBox,
+        mode: BcMode,
+    ) -> (Arc<SubnetBc>, bool) {
+        if self.capacity == 0 {
+            self.misses.fetch_add(1, Ordering::Relaxed);
+            return (Arc::new(SubnetBc::compute(graph, square, mode)), false);
+        }
+        let key: BoxKey = (
+            graph.report().profile.clone(),
+            square.bbox.to_array().map(|v| (v * 1e7).round() as i64),
+            mode,
+        );
+        let now = self.clock.fetch_add(1, Ordering::Relaxed);
+        let cell = {
+            let mut map = self.entries.lock().unwrap_or_else(|p| p.into_inner());
+            if !map.contains_key(&key) && map.len() >= self.capacity {
+                if let Some(old) = map
+                    .iter()
+                    .min_by_key(|(_, (t, _))| *t)
+                    .map(|(k, _)| k.clone())
+                {
+                    map.remove(&old);
+                }
+            }
+            let entry = map
+                .entry(key)
+                .or_insert_with(|| (now, Arc::new(OnceLock::new())));
+            entry.0 = now;
+            Arc::clone(&entry.1)
+        };
+        let mut computed = false;
+        let value = cell.get_or_init(|| {
+            computed = true;
+            Arc::new(SubnetBc::compute(graph, square, mode))
+        });
+        if computed {
+            self.misses.fetch_add(1, Ordering::Relaxed);
+        } else {
+            self.hits.fetch_add(1, Ordering::Relaxed);
+        }
+        (Arc::clone(value), !computed)
+    }
+}
+
+/// Everything a route query can set.
+#[derive(Debug, Clone)]
+pub struct RouteQuery<'a> {
+    /// Origin.
+    pub from: LonLat,
+    /// Destination.
+    pub to: LonLat,
+    /// Cost function hyperparameters.
+    pub params: HazardParams,
+    /// Sub-network box side in metres (the study: 5000).
+    pub box_m: f64,
+    /// Grid the box centre snaps to, in metres (0: exact midpoint).
+    pub box_snap_m: f64,
+    /// Farthest a point may be from the network, in metres.
+    pub snap_max_m: f64,
+    /// Zones in force.
+    pub zones: &'a Zones,
+    /// Observed usage density for IC, if any.
+    pub usage: Option<&'a UsageDensity>,
+    /// Betweenness mode.
+    pub bc: BcMode,
+}
+
+/// Per-edge scores of a sub-network, by local edge id.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct EdgeScores {
+    /// Distance to the nearest shared-space zone, metres.
+    pub zone_m: Vec<f64>,
+    /// Distance to the nearest specific intersection, metres.
+    pub intersection_m: Vec<f64>,
+    /// HAZ.
+    pub haz: Vec<f64>,
+    /// PA.
+    pub pa: Vec<f64>,
+    /// BC, scaled to `[0, bc_max]`.
+    pub bc: Vec<f64>,
+    /// IC, scaled to `[0, ic_max]`.
+    pub ic: Vec<f64>,
+}
+
+impl EdgeScores {
+    /// HAZ + PA + BC + IC of local edge `e`.
+    pub fn score(&self, e: usize) -> f64 {
+        self.haz[e] + self.pa[e] + self.bc[e] + self.ic[e]
+    }
+}
+
+/// Scores every edge of a sub-network.
+pub fn score_edges(
+    graph: &StreetGraph,
+    sub: &SubnetBc,
+    zones: &Zones,
+    params: &HazardParams,
+    usage: Option<&UsageDensity>,
+) -> EdgeScores {
+    let frame = LocalFrame::new(sub.square.center);
+    let projected = ProjectedZones::new(zones, &frame);
+    let m = sub.net.edge_count();
+    let mut s = EdgeScores {
+        zone_m: Vec::with_capacity(m),
+        intersection_m: Vec::with_capacity(m),
+        haz: Vec::with_capacity(m),
+        pa: Vec::with_capacity(m),
+        bc: sub.scaled(params.bc_max),
+        ic: match usage {
+            Some(u) if params.ic_max > 0.0 => u.edge_values(graph, &sub.net.edges, params.ic_max),
+            _ => vec![0.0; m],
+        },
+    };
+    for &e in &sub.net.edges {
+        let d = projected.distances(graph.edge(e), &frame);
+        s.zone_m.push(d.shared_space_m);
+        s.intersection_m.push(d.intersection_m);
+        s.haz.push(params.haz_at(d.shared_space_m));
+        s.pa.push(params.pa_at(d.intersection_m));
+    }
+    s
+}
+
+use crate::geometry::LocalFrame;
+
+/// A path through the graph.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RoutePath {
+    /// Graph nodes along the path, origin first.
+    pub nodes: Vec<NodeIx>,
+    /// Graph edges along the path.
+    pub edges: Vec<EdgeIx>,
+    /// Length in metres.
+    pub length_m: f64,
+    /// Cost under the social weights, metres.
+    pub cost: f64,
+}
+
+/// Why a route is what it is: its exposure to each hazard.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Exposure {
+    /// Metres in each HAZ band (0-100, 100-200, 200-300 m by default).
+    pub band_m: [f64; 3],
+    /// Distinct specific intersections passed within the PA radius.
+    pub intersections_passed: usize,
+    /// Metres on main roads (primary, secondary, tertiary and links).
+    pub main_road_m: f64,
+    /// Metres with a PMD lane.
+    pub lane_m: f64,
+    /// Sum of scaled BC over the path's edges.
+    pub bc_sum: f64,
+    /// Sum of HAZ + PA + BC + IC over the path's edges.
+    pub score_sum: f64,
+    /// Edges on the path.
+    pub edges: usize,
+}
+
+/// Timings of a route query, milliseconds.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Timings {
+    /// Snapping.
+    pub snap_ms: f64,
+    /// Sub-network and betweenness (0 on a cache hit).
+    pub subnet_ms: f64,
+    /// Betweenness alone, as computed (also on a hit: when it was computed).
+    pub bc_ms: f64,
+    /// Scores.
+    pub score_ms: f64,
+    /// Dijkstra + A*.
+    pub search_ms: f64,
+    /// All.
+    pub total_ms: f64,
+}
+
+/// The answer to a route query.
+#[derive(Debug, Clone, Serialize)]
+pub struct RouteOutcome {
+    /// The socially acceptable route.
+    pub social: RoutePath,
+    /// The shortest route (by length).
+    pub shortest: RoutePath,
+    /// L_sp, the shortest path length in metres.
+    pub lsp_m: f64,
+    /// Social route length over shortest, minus one, in percent.
+    pub increment_pct: f64,
+    /// Exposure of the social route.
+    pub social_exposure: Exposure,
+    /// Exposure of the shortest route.
+    pub shortest_exposure: Exposure,
+    /// The box used.
+    pub square: SquareBox,
+    /// Sub-network nodes.
+    pub subnet_nodes: usize,
+    /// Sub-network edges.
+    pub subnet_edges: usize,
+    /// Whether the betweenness came from the cache.
+    pub bc_cached: bool,
+    /// Snap distances in metres (origin, destination).
+    pub snap_m: [f64; 2],
+    /// Timings.
+    pub timings: Timings,
+}
+
+/// Routes one query on `graph`, using `cache` for the sub-network betweenness.
+pub fn route(
+    graph: &StreetGraph,
+    cache: &BcCache,
+    q: &RouteQuery,
+) -> Result<RouteOutcome, RouteError> {
+    let t0 = Instant::now();
+    q.params.validate()?;
+    let so = graph
+        .snap(q.from, q.snap_max_m)
+        .map_err(|source| RouteError::TooFar {
+            which: "origin",
+            source,
+        })?;
+    let sd = graph
+        .snap(q.to, q.snap_max_m)
+        .map_err(|source| RouteError::TooFar {
+            which: "destination",
+            source,
+        })?;
+    if so.node == sd.node {
+        return Err(RouteError::SamePoint(graph.node(so.node).osm_id.0));
+    }
+    let (po, pd) = (graph.node(so.node).pos, graph.node(sd.node).pos);
+    let snap_ms = ms(t0);
+
+    let t1 = Instant::now();
+    let square = SquareBox::for_pair(po, pd, q.box_m, q.box_snap_m, graph.frame());
+    let (sub, bc_cached) = cache.get(graph, square, q.bc);
+    let subnet_ms = ms(t1);
+
+    let no_route = || RouteError::NoRoute {
+        from: graph.node(so.node).osm_id.0,
+        to: graph.node(sd.node).osm_id.0,
+        side_m: square.side_m,
+        profile: graph.report().profile.clone(),
+    };
+    let (lo, ld) = match (sub.net.local(so.node), sub.net.local(sd.node)) {
+        (Some(a), Some(b)) => (a, b),
+        _ => return Err(no_route()),
+    };
+
+    let t2 = Instant::now();
+    let scores = score_edges(graph, &sub, q.zones, &q.params, q.usage);
+    let score_ms = ms(t2);
+
+    let t3 = Instant::now();
+    let csr = &sub.net.csr;
+    let (lsp, shortest_local) =
+        shyway_betweenness::dijkstra(csr, lo, ld, |e| csr.length(e)).ok_or_else(no_route)?;
+    let lane: Vec<bool> = sub
+        .net
+        .edges
+        .iter()
+        .map(|&e| graph.edge(e).way.has_lane)
+        .collect();
+    let weight = |e: u32| {
+        let len = csr.length(e);
+        len + q
+            .params
+            .penalty_m(scores.score(e as usize), len, lsp, lane[e as usize])
+    };
+    let target = pd;
+    let heuristic =
+        |v: u32| haversine_m(graph.node(sub.net.nodes[v as usize]).pos, target) * (1.0 - 1e-9);
+    let (cost, social_local) =
+        shyway_betweenness::astar(csr, lo, ld, weight, heuristic).ok_or_else(no_route)?;
+    let search_ms = ms(t3);
+
+    let to_path = |local: &[u32], cost: f64| {
+        let edges: Vec<EdgeIx> = local.iter().map(|&e| sub.net.edges[e as usize]).collect();
+        let mut nodes = vec![so.node];
+        nodes.extend(edges.iter().map(|&e| graph.endpoints(e).1));
+        RoutePath {
+            length_m: local.iter().map(|&e| csr.length(e)).sum(),
+            nodes,
+            edges,
+            cost,
+        }
+    };
+    let shortest_cost: f64 = shortest_local.iter().map(|&e| weight(e)).sum();
+    let shortest = to_path(&shortest_local, shortest_cost);
+    let social = to_path(&social_local, cost);
+    let frame = LocalFrame::new(square.center);
+    let projected = ProjectedZones::new(q.zones, &frame);
+    let exposure = |local: &[u32]| {
+        exposure(
+            graph, &sub.net, &scores, &projected, &frame, &q.params, local,
+        )
+    };
+    Ok(RouteOutcome {
+        increment_pct: (social.length_m / shortest.length_m - 1.0) * 100.0,
+        social_exposure: exposure(&social_local),
+        shortest_exposure: exposure(&shortest_local),
+        social,
+        shortest,
+        lsp_m: lsp,
+        square,
+        subnet_nodes: sub.net.node_count(),
+        subnet_edges: sub.net.edge_count(),
+        bc_cached,
+        snap_m: [so.distance_m, sd.distance_m],
+        timings: Timings {
+            snap_ms,
+            subnet_ms,
+            bc_ms: sub.compute_ms,
+            score_ms,
+            search_ms,
+            total_ms: ms(t0),
+        },
+    })
+}
+
+fn exposure(
+    graph: &StreetGraph,
+    net: &SubNetwork,
+    scores: &EdgeScores,
+    zones: &ProjectedZones,
+    frame: &LocalFrame,
+    params: &HazardParams,
+    local: &[u32],
+) -> Exposure {
+    let mut x = Exposure {
+        band_m: [0.0; 3],
+        intersections_passed: 0,
+        main_road_m: 0.0,
+        lane_m: 0.0,
+        bc_sum: 0.0,
+        score_sum: 0.0,
+        edges: local.len(),
+    };
+    let mut passed = std::collections::BTreeSet::new();
+    for &e in local {
+        let ei = e as usize;
+        let edge = graph.edge(net.edges[ei]);
+        if let Some(b) = params.band_of(scores.zone_m[ei]) {
+            x.band_m[b] += edge.length_m;
+        }
+        if MAIN_ROADS.contains(&edge.highway()) {
+            x.main_road_m += edge.length_m;
+        }
+        if edge.way.has_lane {
+            x.lane_m += edge.length_m;
+        }
+        x.bc_sum += scores.bc[ei];
+        x.score_sum += scores.score(ei);
+        passed.extend(zones.intersections_near(edge, frame, params.pa_radius_m));
+    }
+    x.intersections_passed = passed.len();
+    x
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}

@@ -1,0 +1,329 @@
+//! `GET /route` and `POST /route`: the socially acceptable route next to the shortest.
+
+use crate::embedded::ATTRIBUTION;
+use crate::error::{AppError, Result};
+use crate::routes::params::Params;
+use crate::state::AppState;
+use axum::Json;
+use axum::body::Bytes;
+use axum::extract::rejection::BytesRejection;
+use axum::extract::{RawQuery, State};
+use axum::http::HeaderMap;
+use serde_json::{Value, json};
+use shyway_core::route::{Exposure, RoutePath};
+use shyway_core::usage::UsageDensity;
+use shyway_core::zones::{ZoneSource, Zones};
+use shyway_core::{
+    BcMode, HazardParams, LonLat, RouteError, RouteOutcome, RouteQuery, StreetGraph,
+};
+use std::sync::Arc;
+
+/// A parsed route request.
+#[derive(Debug, Clone)]
+pub struct RouteRequest {
+    /// Origin.
+    pub from: LonLat,
+    /// Destination.
+    pub to: LonLat,
+    /// Profile name.
+    pub profile: String,
+    /// Hyperparameters.
+    pub params: HazardParams,
+    /// Box side, metres.
+    pub box_m: f64,
+    /// Betweenness mode.
+    pub bc: BcMode,
+    /// Zones sent with the request (what-if studies), else the city's.
+    pub zones: Option<Arc<Zones>>,
+    /// Usage density (IC).
+    pub usage: Option<Arc<UsageDensity>>,
+}
+
+/// Largest number of sampled betweenness sources a request may ask for.
+const MAX_BC_SOURCES: usize = 100_000;
+
+impl RouteRequest {
+    /// Reads a request from parameters (query or body).
+    pub fn parse(state: &AppState, mut p: Params) -> Result<Self> {
+        let from = p.required_point("from")?;
+        let to = p.required_point("to")?;
+        let profile = p.string("profile")?.unwrap_or_else(|| "type1".into());
+        profile_graph(state, &profile)?;
+        let params = p.hazard()?;
+        let routing = &state.config().routing;
+        let box_m = p.number("box_m")?.unwrap_or(routing.box_m);
+        if !(500.0..=state.config().limits.max_box_side_m).contains(&box_m) {
+            return Err(AppError::InvalidValue(format!(
+                "box_m = {box_m}: the box side must be between 500 m and {} m",
+                state.config().limits.max_box_side_m
+            )));
+        }
+        let bc = match p.string("bc")?.as_deref() {
+            None | Some("exact") => BcMode::Exact,
+            Some("sampled") => {
+                let sources = p.number("bc_sources")?.unwrap_or(256.0);
+                if !(1.0..=MAX_BC_SOURCES as f64).contains(&sources) || sources.fract() != 0.0 {
+                    return Err(AppError::InvalidValue(format!(
+                        "bc_sources must be a whole number in [1, {MAX_BC_SOURCES}]"
+                    )));
+                }
+                let seed = p.number("seed")?.unwrap_or(0.0);
+                if seed < 0.0 || seed.fract() != 0.0 || seed > 1e15 {
+                    return Err(AppError::InvalidValue(
+                        "seed must be a non-negative whole number".into(),
+                    ));
+                }
+                BcMode::Sampled {
+                    sources: sources as usize,
+                    seed: seed as u64,
+                }
+            }
+            Some(other) => {
+                return Err(AppError::InvalidValue(format!(
+                    "bc must be exact or sampled, got {other:?}"
+                )));
+            }
+        };
+        let zones = match p.take("zones") {
+            None | Some(Value::Null) => None,
+            Some(v) => Some(Arc::new(
+                Zones::from_json(v, ZoneSource::Request)
+                    .map_err(|e| AppError::InvalidValue(format!("zones: {e}")))?,
+            )),
+        };
+        let usage = match p.take("usage") {
+            None | Some(Value::Null) => None,
+            Some(Value::String(csv)) => Some(Arc::new(
+                UsageDensity::from_csv(&csv).map_err(|e| AppError::InvalidValue(e.to_string()))?,
+            )),
+            Some(v) => Some(Arc::new(
+                UsageDensity::from_geojson(&v)
+                    .map_err(|e| AppError::InvalidValue(e.to_string()))?,
+            )),
+        };
+        if usage.is_some() && params.ic_max == 0.0 {
+            return Err(AppError::InvalidQuery(
+                "usage density given but ic_max is 0: set ic_max to weigh it".into(),
+            ));
+        }
+        p.finish()?;
+        Ok(RouteRequest {
+            from,
+            to,
+            profile,
+            params,
+            box_m,
+            bc,
+            zones,
+            usage,
+        })
+    }
+}
+
+/// The graph of a profile, or a 400 naming the profiles there are.
+pub fn profile_graph(state: &AppState, name: &str) -> Result<Arc<StreetGraph>> {
+    state.city().graphs.get(name).cloned().ok_or_else(|| {
+        AppError::InvalidValue(format!(
+            "unknown profile {name:?}; expected one of {}",
+            state
+                .city()
+                .graphs
+                .keys()
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
+    })
+}
+
+/// Runs a parsed request (CPU-bound: call it off the async executor).
+pub fn run(state: &AppState, req: &RouteRequest) -> Result<(RouteOutcome, Arc<StreetGraph>)> {
+    let graph = profile_graph(state, &req.profile)?;
+    let zones = req
+        .zones
+        .clone()
+        .unwrap_or_else(|| Arc::clone(&state.city().zones));
+    let q = RouteQuery {
+        from: req.from,
+        to: req.to,
+        params: req.params.clone(),
+        box_m: req.box_m,
+        box_snap_m: state.config().routing.box_snap_m,
+        snap_max_m: state.config().snap_max_m,
+        zones: &zones,
+        usage: req.usage.as_deref(),
+        bc: req.bc,
+    };
+    let outcome = shyway_core::route(&graph, state.bc_cache(), &q).map_err(route_error)?;
+    Ok((outcome, graph))
+}
+
+/// Maps routing errors to the API's codes.
+pub fn route_error(e: RouteError) -> AppError {
+    match e {
+        RouteError::TooFar { .. } => AppError::NoSegment(e.to_string()),
+        RouteError::NoRoute { .. } => AppError::NoRoute(e.to_string()),
+        RouteError::SamePoint(_) | RouteError::Invalid(_) => AppError::InvalidValue(e.to_string()),
+    }
+}
+
+fn path_geometry(graph: &StreetGraph, path: &RoutePath) -> Vec<[f64; 2]> {
+    let mut coords: Vec<[f64; 2]> = Vec::new();
+    for &e in &path.edges {
+        let g = &graph.edge(e).geometry;
+        let skip = usize::from(!coords.is_empty());
+        coords.extend(g.iter().skip(skip).map(|p| [p.lon, p.lat]));
+    }
+    coords
+}
+
+fn exposure_json(x: &Exposure, length_m: f64) -> Value {
+    json!({
+        "band_m": x.band_m.map(round1),
+        "intersections_passed": x.intersections_passed,
+        "main_road_m": round1(x.main_road_m),
+        "main_road_share": if length_m > 0.0 { round3(x.main_road_m / length_m) } else { 0.0 },
+        "lane_m": round1(x.lane_m),
+        "bc_sum": round6(x.bc_sum),
+        "score_sum": round6(x.score_sum),
+        "edges": x.edges,
+    })
+}
+
+/// The GeoJSON answer for an outcome.
+pub fn outcome_geojson(
+    req: &RouteRequest,
+    o: &RouteOutcome,
+    graph: &StreetGraph,
+    zones_source: &ZoneSource,
+) -> Value {
+    let feature = |kind: &str, path: &RoutePath, x: &Exposure| {
+        let node_ids: Vec<i64> = path.nodes.iter().map(|n| graph.node(*n).osm_id.0).collect();
+        let mut props = json!({
+            "kind": kind,
+            "length_m": round1(path.length_m),
+            "cost": round1(path.cost),
+            "node_ids": node_ids,
+            "exposure": exposure_json(x, path.length_m),
+        });
+        if kind == "social" {
+            props["increment_pct"] = json!(round3(o.increment_pct));
+        }
+        json!({
+            "type": "Feature",
+            "geometry": {"type": "LineString", "coordinates": path_geometry(graph, path)},
+            "properties": props,
+        })
+    };
+    let t = &o.timings;
+    json!({
+        "type": "FeatureCollection",
+        "features": [
+            feature("social", &o.social, &o.social_exposure),
+            feature("shortest", &o.shortest, &o.shortest_exposure),
+        ],
+        "meta": {
+            "profile": req.profile,
+            "box": o.square.bbox.to_array(),
+            "box_side_m": round1(o.square.side_m),
+            "subnetwork": {"nodes": o.subnet_nodes, "edges": o.subnet_edges},
+            "lsp_m": round1(o.lsp_m),
+            "increment_pct": round3(o.increment_pct),
+            "snap_m": o.snap_m.map(round1),
+            "params": req.params,
+            "bc": req.bc,
+            "bc_cached": o.bc_cached,
+            "zones": zones_source,
+            "timings_ms": {
+                "snap": round3(t.snap_ms),
+                "subnetwork": round3(t.subnet_ms),
+                "betweenness": round3(t.bc_ms),
+                "scores": round3(t.score_ms),
+                "search": round3(t.search_ms),
+                "total": round3(t.total_ms),
+            },
+            "attribution": ATTRIBUTION,
+        },
+    })
+}
+
+async fn answer(state: AppState, req: RouteRequest) -> Result<Json<Value>> {
+    let body = tokio::task::spawn_blocking(move || {
+        let (o, graph) = run(&state, &req)?;
+        let source = match &req.zones {
+            Some(z) => z.source.clone(),
+            None => state.city().zones.source.clone(),
+        };
+        Ok::<_, AppError>(outcome_geojson(&req, &o, &graph, &source))
+    })
+    .await
+    .map_err(|e| AppError::Internal(format!("route task failed: {e}")))??;
+    Ok(Json(body))
+}
+
+/// `GET /route?from=LAT,LON&to=LAT,LON&profile=type1&preset=table1-col2...`
+pub async fn get_route(
+    State(state): State<AppState>,
+    RawQuery(q): RawQuery,
+) -> Result<Json<Value>> {
+    let req = RouteRequest::parse(&state, Params::from_query(q.as_deref())?)?;
+    answer(state, req).await
+}
+
+/// `POST /route` with the same parameters in a JSON body, plus `zones` and `usage`.
+pub async fn post_route(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: std::result::Result<Bytes, BytesRejection>,
+) -> Result<Json<Value>> {
+    let value = json_body(&headers, body)?;
+    let req = RouteRequest::parse(&state, Params::from_json(value)?)?;
+    answer(state, req).await
+}
+
+/// Checks the content type and decodes a JSON body, with the API's errors.
+pub fn json_body(
+    headers: &HeaderMap,
+    body: std::result::Result<Bytes, BytesRejection>,
+) -> Result<Value> {
+    let ct = headers
+        .get(axum::http::header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("");
+    let mime = ct
+        .split(';')
+        .next()
+        .unwrap_or("")
+        .trim()
+        .to_ascii_lowercase();
+    if mime != "application/json" && !mime.ends_with("+json") {
+        return Err(AppError::UnsupportedMediaType(format!(
+            "the body must be JSON (Content-Type: application/json), got {:?}",
+            if ct.is_empty() { "nothing" } else { ct }
+        )));
+    }
+    let bytes = body.map_err(|e| {
+        if e.status() == axum::http::StatusCode::PAYLOAD_TOO_LARGE {
+            AppError::PayloadTooLarge(format!("the body is over the limit: {e}"))
+        } else {
+            AppError::InvalidQuery(format!("could not read the body: {e}"))
+        }
+    })?;
+    if bytes.is_empty() {
+        return Err(AppError::InvalidQuery("empty body".into()));
+    }
+    serde_json::from_slice(&bytes)
+        .map_err(|e| AppError::InvalidQuery(format!("malformed JSON: {e}")))
+}
+
+fn round1(x: f64) -> f64 {
+    (x * 10.0).round() / 10.0
+}
+
+fn round3(x: f64) -> f64 {
+    (x * 1000.0).round() / 1000.0
+}
+
+fn round6(x: f64) -> f64 {
+    (x * 1e6).round() / 1e6
+}
