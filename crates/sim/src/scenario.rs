@@ -292,6 +292,10 @@ fn range(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
 /// Largest coordinate magnitude accepted, m.
 pub const MAX_COORD_M: f64 = 1.0e6;
 
+/// Most obstacle sample points of the `pysocialforce` model (10 per metre of wall), i.e.
+/// 100 km of wall.
+pub const MAX_OBSTACLE_POINTS: usize = 1_000_000;
+
 impl Scenario {
     /// Check the request against the model's rules and the limits, without running it.
     pub fn validate(&self, limits: &Limits) -> Result<()> {
@@ -446,6 +450,26 @@ impl Scenario {
                 ObstacleOrder::X1x2y1y2 => [o[0], o[2], o[1], o[3]],
             });
         }
+        if self.model == Model::Pysocialforce {
+            // pysocialforce samples each segment at 10 points per metre before the first step:
+            // bound that memory and time (a 2 km wall is 20,000 points).
+            let points: f64 = obstacles
+                .iter()
+                .map(|o| {
+                    let (dx, dy) = (o[0] - o[2], o[1] - o[3]);
+                    ((dx * dx + dy * dy).sqrt() * crate::forces::pysf::RESOLUTION).floor()
+                })
+                .sum();
+            if points > MAX_OBSTACLE_POINTS as f64 {
+                return Err(SimError::OutOfRange {
+                    field: "obstacles".into(),
+                    reason: format!(
+                        "the pysocialforce model samples obstacles at 10 points per metre: \
+                         {points} points exceed the limit of {MAX_OBSTACLE_POINTS}"
+                    ),
+                });
+            }
+        }
         if let Some(a) = self.anchor {
             finite(|| "anchor".into(), &a)?;
             range("anchor[0] (lat)", a[0], -89.0, 89.0)?;
@@ -502,6 +526,24 @@ mod tests {
             r#"{"agents":[{"position":[0,0],"velocity":[1,0],"goal":[5,0],"kind":"type1"}]}"#,
         )
         .unwrap()
+    }
+
+    #[test]
+    fn pysocialforce_obstacle_samples_are_bounded() {
+        let l = Limits::default();
+        let mut s = one();
+        s.model = Model::Pysocialforce;
+        s.obstacles = vec![[-1.0e6, 0.0, 1.0e6, 0.0]];
+        assert!(matches!(
+            s.validate(&l),
+            Err(SimError::OutOfRange { ref field, .. }) if field == "obstacles"
+        ));
+        s.obstacles = vec![[0.0, 5.0, 2000.0, 5.0]; 40];
+        assert!(s.validate(&l).is_ok());
+        // the paper model indexes segments instead of sampling them
+        s.model = Model::Paper;
+        s.obstacles = vec![[-1.0e6, 0.0, 1.0e6, 0.0]; 5];
+        assert!(s.validate(&l).is_ok());
     }
 
     #[test]
