@@ -3,8 +3,13 @@
 //!
 //! ```text
 //! cargo run -p shyway-betweenness --release --example bench_vs_reference -- \
-//!     [--sides 30,60,60s] [--repeat 3] [--threads N] [--networkx] [--networkx-max-nodes 1000]
+//!     [--sides 30,60,60s] [--graph-json PATH]... [--repeat 3] [--threads N] \
+//!     [--networkx] [--networkx-max-nodes 1000]
 //! ```
+//!
+//! `--graph-json PATH` (repeatable) adds a graph from a JSON file
+//! `{"n", "edges": [[tail, head, length_m], ...]}`, e.g. a real 5 km box of
+//! Milan made by `tests/reference/bc/osm_box_graph.py`. `--sides ''` skips the grids.
 //!
 //! A side `S` is the `S x S` test street grid (`testgraph::street_grid`, seed
 //! 1); `Ss` is the same grid with node ids shuffled, as in imported map data.
@@ -21,11 +26,12 @@ mod common;
 
 use std::time::Instant;
 
-use shyway_betweenness::testgraph::{GridParams, shuffle_nodes, street_grid};
+use shyway_betweenness::testgraph::{GridParams, TestGraph, shuffle_nodes, street_grid};
 use shyway_betweenness::{Csr, betweenness};
 
 struct Args {
     sides: Vec<(usize, bool)>,
+    files: Vec<String>,
     repeat: usize,
     threads: Option<usize>,
     networkx: bool,
@@ -35,13 +41,15 @@ struct Args {
 fn parse_args() -> Args {
     let mut a = Args {
         sides: vec![(30, false), (60, false), (60, true)],
+        files: Vec::new(),
         repeat: 3,
         threads: None,
         networkx: false,
         networkx_max_nodes: 1000,
     };
     let mut it = std::env::args().skip(1);
-    let usage = "usage: bench_vs_reference [--sides 30,60,60s] [--repeat N] [--threads N] \
+    let usage = "usage: bench_vs_reference [--sides 30,60,60s] [--graph-json PATH]... \
+                 [--repeat N] [--threads N] \
                  [--networkx] [--networkx-max-nodes N]";
     while let Some(arg) = it.next() {
         let mut value = || {
@@ -52,6 +60,7 @@ fn parse_args() -> Args {
             "--sides" => {
                 a.sides = value()
                     .split(',')
+                    .filter(|s| !s.trim().is_empty())
                     .map(|s| {
                         let s = s.trim();
                         let shuffled = s.ends_with('s');
@@ -60,6 +69,7 @@ fn parse_args() -> Args {
                     })
                     .collect();
             }
+            "--graph-json" => a.files.push(value()),
             "--repeat" => a.repeat = value().parse().expect("--repeat: integer"),
             "--threads" => a.threads = Some(value().parse().expect("--threads: integer")),
             "--networkx" => a.networkx = true,
@@ -103,6 +113,7 @@ fn main() {
     let threads = rayon::current_num_threads();
     let dir = common::temp_dir("bench");
     let mut rows = Vec::new();
+    let mut graphs: Vec<(String, TestGraph)> = Vec::new();
     for &(side, shuffled) in &args.sides {
         let mut tg = street_grid(&GridParams::sized(side, side), 1);
         let mut name = format!("grid {side}x{side}");
@@ -110,6 +121,17 @@ fn main() {
             tg = shuffle_nodes(&tg, 2);
             name.push_str(" shuf");
         }
+        graphs.push((name, tg));
+    }
+    for file in &args.files {
+        let (n, edges) = common::read_graph(std::path::Path::new(file));
+        let stem = std::path::Path::new(file)
+            .file_stem()
+            .map_or_else(|| file.clone(), |s| s.to_string_lossy().into_owned());
+        let coords = Vec::new();
+        graphs.push((stem, TestGraph { n, edges, coords }));
+    }
+    for (i, (name, tg)) in graphs.into_iter().enumerate() {
         let g = Csr::from_edges(tg.n, &tg.edges).expect("valid graph");
         eprintln!("{name}: {} nodes, {} edges", tg.n, tg.edges.len());
 
@@ -123,10 +145,7 @@ fn main() {
         }
         let ours = times.iter().copied().fold(f64::INFINITY, f64::min);
 
-        let path = dir.join(format!(
-            "grid{side}{}.json",
-            if shuffled { "s" } else { "" }
-        ));
+        let path = dir.join(format!("graph{i}.json"));
         common::write_graph(&path, tg.n, &tg.edges, None);
         let repeat = args.repeat.to_string();
         let threads_arg = threads.to_string();

@@ -265,7 +265,7 @@ enum Strategy {
 }
 
 /// Largest bucket count for [`Strategy::Buckets`].
-const MAX_BUCKETS: usize = 1 << 12;
+const MAX_BUCKETS: usize = 1 << 13;
 
 impl PairGraph {
     fn strategy(&self) -> Strategy {
@@ -282,16 +282,17 @@ impl PairGraph {
         if span > MAX_BUCKETS as f64 {
             return Strategy::Radix;
         }
-        // Empty buckets are scanned too: the queue pays off while the number
-        // of buckets a search sweeps stays within a few times the node count.
-        // Estimate the sweep from the farthest distance seen from a few nodes.
+        // Empty buckets are skipped 64 at a time through the occupancy
+        // bitmap; the queue pays off while the number of bitmap words a search
+        // sweeps stays within a few times the node count. Estimate the sweep
+        // from the farthest distance seen from a few nodes.
         let probes = [0, self.n / 3, 2 * self.n / 3, self.n - 1];
         let far = probes
             .iter()
             .map(|&s| self.max_distance_from(s as u32))
             .fold(0.0, f64::max);
         let total: f64 = self.fwd.iter().map(|a| a.len).sum();
-        if 2.0 * far * inv > 4.0 * self.n as f64 || total * inv >= (1u64 << 50) as f64 {
+        if 2.0 * far * inv / 64.0 > 4.0 * self.n as f64 || total * inv >= (1u64 << 50) as f64 {
             return Strategy::Radix;
         }
         Strategy::Buckets {
@@ -372,6 +373,8 @@ struct Scratch {
     order: Vec<u32>,
     radix: RadixHeap,
     slots: Vec<Vec<(u64, u32)>>,
+    /// One bit per bucket: set iff the bucket is non-empty.
+    occupied: Vec<u64>,
     // Exact path only.
     seen: Vec<Seen>,
     first_pred: Vec<u32>,
@@ -385,11 +388,13 @@ impl Scratch {
             Strategy::Buckets { mask, .. } => (0..=mask).map(|_| Vec::new()).collect(),
             _ => Vec::new(),
         };
+        let occupied = vec![0u64; slots.len().div_ceil(64)];
         Self {
             st: vec![UNREACHED; n],
             order: Vec::with_capacity(n),
             radix: RadixHeap::new(),
             slots,
+            occupied,
             seen: vec![Seen::Unseen; extra],
             first_pred: vec![0; extra],
             exact_heap: BinaryHeap::with_capacity(extra),
@@ -463,19 +468,32 @@ impl Scratch {
     /// buckets are final when reached; the relaxation is branch-free.
     fn search_buckets(&mut self, g: &PairGraph, s: u32, inv: f64, mask: usize) {
         let Self {
-            st, order, slots, ..
+            st,
+            order,
+            slots,
+            occupied,
+            ..
         } = self;
         st[s as usize].dist = 0.0;
         st[s as usize].sigma = 1.0;
         slots[0].push((0.0f64.to_bits(), s));
+        occupied[0] |= 1;
         let mut live = 1usize;
         let mut cur = 0usize;
         while live > 0 {
-            let idx = cur & mask;
-            cur += 1;
-            if slots[idx].is_empty() {
-                continue;
-            }
+            // Next non-empty bucket at or after `cur`, cyclically, by the
+            // occupancy bitmap (one bit per bucket).
+            let start = cur & mask;
+            let mut idx = start;
+            let idx = loop {
+                let word = occupied[idx >> 6] & (u64::MAX << (idx & 63));
+                if word != 0 {
+                    break (idx & !63) | word.trailing_zeros() as usize;
+                }
+                idx = ((idx | 63) + 1) & mask;
+            };
+            cur += idx.wrapping_sub(start) & mask;
+            occupied[idx >> 6] &= !(1u64 << (idx & 63));
             let bucket = std::mem::take(&mut slots[idx]);
             live -= bucket.len();
             for &(key, v) in &bucket {
@@ -492,15 +510,18 @@ impl Scratch {
                     // improved: sigma = sv; tie: sigma += sv; else unchanged.
                     w.sigma = keep_if(!improved, w.sigma) + keep_if(counts, sv.sigma);
                     w.dist = nd.min(w.dist);
-                    let slot = &mut slots[round_small(nd * inv) & mask];
+                    let b = round_small(nd * inv) & mask;
+                    let slot = &mut slots[b];
                     slot.push((nd.to_bits(), a.node));
                     slot.truncate(slot.len() - usize::from(!improved));
+                    occupied[b >> 6] |= u64::from(improved) << (b & 63);
                     live += usize::from(improved);
                 }
             }
             let mut bucket = bucket;
             bucket.clear();
             slots[idx] = bucket;
+            cur += 1;
         }
     }
 

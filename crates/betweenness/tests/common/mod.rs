@@ -49,6 +49,25 @@ pub fn write_graph(path: &Path, n: usize, edges: &[(u32, u32, f64)], sources: Op
     std::fs::write(path, serde_json::to_vec(&doc).expect("serialise")).expect("write graph json");
 }
 
+/// Reads `{"n", "edges": [[tail, head, length_m], ...]}` as written by
+/// [`write_graph`] or `tests/reference/bc/osm_box_graph.py`.
+pub fn read_graph(path: &Path) -> (usize, Vec<(u32, u32, f64)>) {
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    let doc: serde_json::Value = serde_json::from_str(&text).expect("graph json");
+    let n = doc["n"].as_u64().expect("\"n\": node count") as usize;
+    let edges = doc["edges"]
+        .as_array()
+        .expect("\"edges\": array")
+        .iter()
+        .map(|e| {
+            let id = |i: usize| e[i].as_u64().expect("node id") as u32;
+            (id(0), id(1), e[2].as_f64().expect("length"))
+        })
+        .collect();
+    (n, edges)
+}
+
 /// Runs `python3 tests/reference/bc/<name> graph out [args]` and returns the
 /// parsed output. Panics (so the calling test fails rather than skips) if
 /// Python cannot be started or the script fails, e.g. because NetworkX or
