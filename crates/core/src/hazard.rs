@@ -278,8 +278,10 @@ mod tests {
         let mut p = HazardParams::default();
         p.haz[1] = f64::NAN;
         assert!(p.validate().is_err());
-        let mut p = HazardParams::default();
-        p.pa = -0.1;
+        let p = HazardParams {
+            pa: -0.1,
+            ..HazardParams::default()
+        };
         assert_eq!(p.validate().unwrap_err().name, "pa");
     }
 }

@@ -12,6 +12,7 @@
 //! ```
 
 pub mod build;
+pub mod evaluate;
 pub mod geometry;
 pub mod graph;
 pub mod hazard;

@@ -132,6 +132,8 @@ impl SubnetBc {
 }
 
 type BoxKey = (String, [i64; 4], BcMode);
+/// A cache slot: last use, and the value once computed.
+type Slot = (u64, Arc<OnceLock<Arc<SubnetBc>>>);
 
 /// A bounded cache of sub-network betweenness, keyed by profile, box and mode.
 ///
@@ -140,7 +142,7 @@ type BoxKey = (String, [i64; 4], BcMode);
 #[derive(Debug)]
 pub struct BcCache {
     capacity: usize,
-    entries: Mutex<FxHashMap<BoxKey, (u64, Arc<OnceLock<Arc<SubnetBc>>>)>>,
+    entries: Mutex<FxHashMap<BoxKey, Slot>>,
     clock: AtomicU64,
     hits: AtomicU64,
     misses: AtomicU64,
@@ -196,14 +198,14 @@ impl BcCache {
         let now = self.clock.fetch_add(1, Ordering::Relaxed);
         let cell = {
             let mut map = self.entries.lock().unwrap_or_else(|p| p.into_inner());
-            if !map.contains_key(&key) && map.len() >= self.capacity {
-                if let Some(old) = map
+            if !map.contains_key(&key)
+                && map.len() >= self.capacity
+                && let Some(old) = map
                     .iter()
                     .min_by_key(|(_, (t, _))| *t)
                     .map(|(k, _)| k.clone())
-                {
-                    map.remove(&old);
-                }
+            {
+                map.remove(&old);
             }
             let entry = map
                 .entry(key)

@@ -192,16 +192,16 @@ fn absorb(data: &mut Partial, obj: osmpbfreader::OsmObj) {
         osmpbfreader::OsmObj::Node(n) => {
             let pos = LonLat::new(n.lon(), n.lat());
             let id = OsmNodeId(n.id.0);
-            if !n.tags.is_empty() {
-                if let Some(reason) = shared_space_reason(&n.tags) {
-                    data.features.push(MapFeature {
-                        source: format!("node/{}", id.0),
-                        reason,
-                        name: n.tags.tag("name").map(String::from),
-                        outline: Vec::new(),
-                        point: Some(pos),
-                    });
-                }
+            if !n.tags.is_empty()
+                && let Some(reason) = shared_space_reason(&n.tags)
+            {
+                data.features.push(MapFeature {
+                    source: format!("node/{}", id.0),
+                    reason,
+                    name: n.tags.tag("name").map(String::from),
+                    outline: Vec::new(),
+                    point: Some(pos),
+                });
             }
             data.nodes.push((id, pos));
         }
