@@ -92,6 +92,8 @@ pub struct Figure {
     opts: FigureOptions,
     legend: Vec<LegendItem>,
     notes: Vec<String>,
+    /// Pixels of lines and markers the legend should not cover.
+    keep_clear: Vec<(f32, f32)>,
 }
 
 impl Figure {
@@ -108,6 +110,7 @@ impl Figure {
             opts,
             legend: Vec::new(),
             notes: Vec::new(),
+            keep_clear: Vec::new(),
         }
     }
 
@@ -151,7 +154,7 @@ impl Figure {
         if let Some(e) = hazard.edge_values() {
             self.legend.push(LegendItem::new(
                 Swatch::Ramp,
-                format!("edge value 0 - {:.3}", e.max()),
+                format!("{} 0 - {:.3}", e.label(), e.max()),
             ));
         }
     }
@@ -159,6 +162,8 @@ impl Figure {
     /// Draws a polyline.
     pub fn draw_line(&mut self, coords: &[LonLat], color: Color, width: f32, dashed: bool) {
         let pts: Vec<[f64; 2]> = coords.iter().map(|p| project(*p)).collect();
+        self.keep_clear
+            .extend(pts.iter().map(|p| self.view.to_px(*p)));
         let mut pb = PathBuilder::new();
         add_polyline(&mut pb, &self.view, &pts);
         let Some(path) = pb.finish() else { return };
@@ -185,6 +190,8 @@ impl Figure {
     /// Draws a round marker with a one-letter label.
     pub fn draw_marker(&mut self, at: LonLat, color: Color, label: &str) {
         let (x, y) = self.view.lonlat_to_px(at);
+        // A marker weighs as much as a long stretch of line.
+        self.keep_clear.extend(std::iter::repeat_n((x, y), 50));
         let mut paint = Paint {
             anti_alias: true,
             ..Paint::default()
@@ -260,8 +267,7 @@ impl Figure {
             .fold(0.0, f32::max);
         let w = label_w + 24.0;
         let h = row * (self.legend.len() + self.notes.len()) as f32 + 16.0;
-        let x0 = self.pixmap.width() as f32 - w - 12.0;
-        let y0 = 12.0;
+        let (x0, y0) = self.legend_corner(w, h);
         panel(&mut self.pixmap, x0, y0, w, h);
         let mut paint = Paint {
             anti_alias: true,
@@ -337,6 +343,36 @@ impl Figure {
             );
             y += row;
         }
+    }
+
+    /// The top-left of the legend: the corner (top right first) that covers the fewest
+    /// line and marker pixels.
+    fn legend_corner(&self, w: f32, h: f32) -> (f32, f32) {
+        let (pw, ph) = (self.pixmap.width() as f32, self.pixmap.height() as f32);
+        let title_h = if self.opts.title.is_some() {
+            52.0
+        } else {
+            12.0
+        };
+        let corners = [
+            (pw - w - 12.0, 12.0),
+            (12.0, title_h),
+            (pw - w - 12.0, ph - h - 30.0),
+            (12.0, ph - h - 60.0),
+        ];
+        let covered = |&(x, y): &(f32, f32)| {
+            self.keep_clear
+                .iter()
+                .filter(|&&(px, py)| {
+                    px >= x - 8.0 && px <= x + w + 8.0 && py >= y - 8.0 && py <= y + h + 8.0
+                })
+                .count()
+        };
+        corners
+            .iter()
+            .copied()
+            .min_by_key(|c| covered(c))
+            .unwrap_or(corners[0])
     }
 
     fn draw_scale(&mut self) {

@@ -120,6 +120,7 @@ pub struct EdgeValues {
     lines: Vec<(Vec<[f64; 2]>, f32)>,
     tree: RTree<Entry>,
     max: f32,
+    label: String,
 }
 
 impl EdgeValues {
@@ -153,7 +154,19 @@ impl EdgeValues {
             lines,
             tree: RTree::bulk_load(entries),
             max: top,
+            label: "edge value".into(),
         }
+    }
+
+    /// Names the values in legends (e.g. `BC`).
+    pub fn with_label(mut self, label: impl Into<String>) -> Self {
+        self.label = label.into();
+        self
+    }
+
+    /// The legend name of the values.
+    pub fn label(&self) -> &str {
+        &self.label
     }
 
     /// The ramp's top value.

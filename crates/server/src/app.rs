@@ -8,10 +8,12 @@ use axum::error_handling::HandleErrorLayer;
 use axum::routing::get;
 use std::time::Duration;
 use tower::ServiceBuilder;
-use tower_http::trace::TraceLayer;
+use tower_http::compression::CompressionLayer;
+use tower_http::trace::{DefaultOnResponse, TraceLayer};
 
 /// Builds the service: every route and layer, around `state`.
 pub fn router(state: AppState) -> Router {
+    crate::metrics::handle();
     let limits = &state.config().limits;
     let timeout = Duration::from_secs_f64(limits.request_timeout_s);
     // Overload sheds with 503 + Retry-After instead of queueing without bound.
@@ -21,16 +23,37 @@ pub fn router(state: AppState) -> Router {
         .concurrency_limit(limits.max_concurrent_requests)
         .timeout(timeout);
     Router::new()
-        .route("/health", get(routes::health::health))
         .route(
             "/route",
             get(routes::route::get_route).post(routes::route::post_route),
         )
         .route("/hazard-layer", get(routes::hazard_layer::get_hazard_layer))
+        .route(
+            "/simulate",
+            get(routes::simulate::get_simulate).post(routes::simulate::post_simulate),
+        )
+        .route("/simulate.png", get(routes::simulate::get_simulate_png))
+        // Tiles, figures and the browser map (`/`, `/static/...`).
+        .merge(routes::tiles::router(&state))
         .fallback(not_found)
         .layer(axum::extract::DefaultBodyLimit::max(limits.max_body_bytes))
         .layer(bounded)
-        .layer(TraceLayer::new_for_http())
+        // Outside the concurrency limit: probes and scrapes still answer while the service
+        // sheds load (a liveness probe must not restart a replica for being busy).
+        .route("/health", get(routes::health::health))
+        .route("/metrics", get(crate::metrics::render))
+        // Inside compression, so the tag is the body's, whatever the encoding.
+        .layer(axum::middleware::from_fn(crate::middleware::etag))
+        .layer(CompressionLayer::new())
+        .layer(tower::util::option_layer(crate::middleware::cors(
+            &state.config().cors_origins,
+        )))
+        .layer(axum::middleware::from_fn(crate::metrics::track))
+        .layer(
+            TraceLayer::new_for_http()
+                .make_span_with(crate::metrics::request_span)
+                .on_response(DefaultOnResponse::new().level(tracing::Level::INFO)),
+        )
         .with_state(state)
 }
 

@@ -25,6 +25,12 @@ pub enum Command {
     Serve(ServeArgs),
     /// Import a map, print what the graph builder did and how long it took.
     Import(ImportArgs),
+    /// Run the study's Table 1 experiment: many origin-destination pairs under the three
+    /// hyperparameter columns, with a table, a CSV and pictures.
+    Evaluate(Box<crate::evaluate_cli::EvaluateArgs>),
+    /// Run a shared-space simulation (a preset or a scenario file) and print its metrics, or
+    /// sweep the Table 3 situations (`--sweep`).
+    Simulate(Box<crate::sim_cli::SimulateArgs>),
 }
 
 /// Where the data comes from.
@@ -82,6 +88,8 @@ pub fn run() -> ExitCode {
     let result = match cli.command {
         Command::Serve(args) => serve(args),
         Command::Import(args) => import(args),
+        Command::Evaluate(args) => crate::evaluate_cli::run(*args),
+        Command::Simulate(args) => crate::sim_cli::run(*args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -67,7 +67,7 @@ impl Default for Limits {
             max_box_side_m: 8000.0,
             max_agents: 2000,
             max_steps: 20_000,
-            max_samples: 2_000_000,
+            max_samples: 1_000_000,
             max_wall_time_s: 10.0,
         }
     }
@@ -125,6 +125,10 @@ pub struct FileConfig {
     /// Emit JSON logs.
     #[serde(default)]
     pub json_logs: bool,
+    /// Browser origins allowed to call the API cross-origin (CORS), e.g.
+    /// `["https://dashboard.example.org"]`; `["*"]` allows any; empty: same origin only.
+    #[serde(default)]
+    pub cors_origins: Vec<String>,
 }
 
 impl FileConfig {
@@ -189,6 +193,8 @@ pub struct Config {
     pub profiles: Vec<Profile>,
     /// JSON logs.
     pub json_logs: bool,
+    /// CORS origins (validated: `*` or `scheme://host[:port]`); empty: same origin only.
+    pub cors_origins: Vec<String>,
 }
 
 /// What the command line (or environment) overrides.
@@ -243,6 +249,9 @@ impl Config {
                 "limits.max_wall_time_s must be in (0, 3600] seconds, got {wall}"
             )));
         }
+        for origin in &file.cors_origins {
+            check_origin(origin)?;
+        }
         let mut profiles = Profile::defaults();
         for (name, mut p) in file.profiles {
             p.name = name.clone();
@@ -264,6 +273,28 @@ impl Config {
             routing: file.routing,
             profiles,
             json_logs: o.json_logs || file.json_logs,
+            cors_origins: file.cors_origins,
         })
+    }
+}
+
+/// A CORS origin is `*` or `scheme://host[:port]` (no path, no trailing slash).
+fn check_origin(origin: &str) -> Result<()> {
+    if origin == "*" {
+        return Ok(());
+    }
+    let ok = origin.split_once("://").is_some_and(|(scheme, rest)| {
+        matches!(scheme, "http" | "https")
+            && !rest.is_empty()
+            && rest
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | ':' | '[' | ']'))
+    });
+    if ok {
+        Ok(())
+    } else {
+        Err(ConfigError::Invalid(format!(
+            "cors_origins: {origin:?} is not \"*\" or an origin like \"https://dashboard.example.org\""
+        )))
     }
 }

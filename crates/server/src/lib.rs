@@ -4,13 +4,18 @@
 //! command-line input into calls to them.
 
 pub mod app;
+pub mod charts;
 pub mod city;
 pub mod cli;
 pub mod config;
 pub mod embedded;
 pub mod error;
+pub mod evaluate_cli;
+pub mod metrics;
+pub mod middleware;
 pub mod routes;
 pub mod serve;
+pub mod sim_cli;
 pub mod state;
 
 pub use app::router;

@@ -1,6 +1,9 @@
 //! HTTP handlers, one module per endpoint family.
 
+pub mod figures;
 pub mod hazard_layer;
 pub mod health;
 pub mod params;
 pub mod route;
+pub mod simulate;
+pub mod tiles;

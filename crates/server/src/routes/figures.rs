@@ -1,0 +1,204 @@
+//! Print-ready PNG figures: `GET /hazard-layer.png?bbox=...` (the study's Fig. 1: roads, zone
+//! bands, intersections and edges shaded by betweenness or score) and `GET /route.png?from=..&to=..`
+//! (Fig. 3: the social and the shortest route with the comparison), each with legend, scale
+//! bar and attribution. Both take the parameters of `/hazard-layer` and `/route`, plus
+//! `width`, `height` (pixels, 200-4000) and `title`.
+
+use crate::embedded::ATTRIBUTION;
+use crate::error::{AppError, Result};
+use crate::routes::hazard_layer::LayerRequest;
+use crate::routes::params::Params;
+use crate::routes::route::{RouteRequest, profile_graph, run};
+use crate::routes::tiles::{Png, RenderState, hazard_layer_for, png_response};
+use axum::extract::{RawQuery, State};
+use axum::http::HeaderMap;
+use axum::response::Response;
+use shyway_core::route::{RoutePath, score_edges};
+use shyway_core::subnet::SquareBox;
+use shyway_core::{BcMode, LonLat, StreetGraph};
+use shyway_render::figure::{Figure, RouteComparison, route_comparison};
+use shyway_render::{EdgeValues, FigureOptions};
+
+/// Smallest and largest figure side, pixels.
+const SIDE: std::ops::RangeInclusive<f64> = 200.0..=4000.0;
+
+fn figure_options(p: &mut Params, default_title: String) -> Result<FigureOptions> {
+    let mut side = |key: &'static str, default: f64| -> Result<u32> {
+        let v = p.number(key)?.unwrap_or(default);
+        if !SIDE.contains(&v) || v.fract() != 0.0 {
+            return Err(AppError::InvalidValue(format!(
+                "{key} = {v}: must be a whole number of pixels between {} and {}",
+                SIDE.start(),
+                SIDE.end()
+            )));
+        }
+        Ok(v as u32)
+    };
+    let width = side("width", 1200.0)?;
+    let height = side("height", 900.0)?;
+    let title = match p.string("title")? {
+        Some(t) if t.chars().count() > 200 => {
+            return Err(AppError::InvalidValue(
+                "title is longer than 200 characters".into(),
+            ));
+        }
+        Some(t) if t.is_empty() => None,
+        Some(t) => Some(t),
+        None => Some(default_title),
+    };
+    Ok(FigureOptions {
+        width,
+        height,
+        title,
+        attribution: ATTRIBUTION.into(),
+        ..FigureOptions::default()
+    })
+}
+
+async fn blocking(f: impl FnOnce() -> Result<Vec<u8>> + Send + 'static) -> Result<Png> {
+    let bytes = tokio::task::spawn_blocking(f)
+        .await
+        .map_err(|e| AppError::Internal(format!("figure task failed: {e}")))??;
+    Ok(Png::new(bytes))
+}
+
+/// `GET /hazard-layer.png?bbox=MIN_LON,MIN_LAT,MAX_LON,MAX_LAT&profile=type1[&shade=bc|score|none]`
+pub async fn hazard_layer_png(
+    State(rs): State<RenderState>,
+    RawQuery(q): RawQuery,
+    headers: HeaderMap,
+) -> Result<Response> {
+    let mut p = Params::from_query(q.as_deref())?;
+    let opts = figure_options(&mut p, String::new())?;
+    let shade = p.string("shade")?.unwrap_or_else(|| "bc".into());
+    if !matches!(shade.as_str(), "bc" | "score" | "none") {
+        return Err(AppError::InvalidValue(format!(
+            "shade must be bc, score or none, got {shade:?}"
+        )));
+    }
+    let req = LayerRequest::parse(&rs.app, p)?;
+    let png = blocking(move || {
+        let graph = profile_graph(&rs.app, &req.profile)?;
+        let base = rs.base(&req.profile)?;
+        let zones = &rs.app.city().zones;
+        let mut hazard = hazard_layer_for(zones, &req.params);
+        let mut sub_info = None;
+        if shade != "none" {
+            let square = SquareBox::from_bbox(req.bbox);
+            let (sub, _) = rs.app.bc_cache().get(&graph, square, BcMode::Exact);
+            let scores = score_edges(&graph, &sub, zones, &req.params, None);
+            let values = sub.net.edges.iter().enumerate().map(|(i, &e)| {
+                let v = if shade == "bc" {
+                    scores.bc[i]
+                } else {
+                    scores.score(i)
+                };
+                (graph.edge(e).geometry.clone(), v)
+            });
+            let max = if shade == "bc" {
+                Some(req.params.bc_max)
+            } else {
+                None
+            };
+            let label = if shade == "bc" { "BC" } else { "edge score" };
+            hazard = hazard.with_edge_values(EdgeValues::new(values, max).with_label(label));
+            sub_info = Some((sub.net.node_count(), sub.net.edge_count()));
+        }
+        let mut opts = opts;
+        if opts.title.as_deref() == Some("") {
+            opts.title = Some(format!(
+                "{}: hazard layer ({})",
+                rs.app.city().name,
+                req.profile
+            ));
+        }
+        let mut fig = Figure::new(req.bbox, opts);
+        fig.draw_base(&base);
+        fig.draw_hazard(&hazard);
+        if let Some((n, m)) = sub_info {
+            fig.note(format!(
+                "shading: {}; sub-network {n} nodes, {m} edges",
+                if shade == "bc" {
+                    "BC, scaled to [0, bc_max]"
+                } else {
+                    "HAZ+PA+BC+IC"
+                }
+            ));
+        }
+        Ok(fig.png())
+    })
+    .await?;
+    Ok(png_response(&png, &headers))
+}
+
+fn path_coords(graph: &StreetGraph, path: &RoutePath) -> Vec<LonLat> {
+    let mut out: Vec<LonLat> = Vec::new();
+    for &e in &path.edges {
+        let g = &graph.edge(e).geometry;
+        let skip = usize::from(!out.is_empty());
+        out.extend(g.iter().skip(skip).copied());
+    }
+    out
+}
+
+/// `GET /route.png?from=LAT,LON&to=LAT,LON&profile=type1[&preset=..]`
+pub async fn route_png(
+    State(rs): State<RenderState>,
+    RawQuery(q): RawQuery,
+    headers: HeaderMap,
+) -> Result<Response> {
+    let mut p = Params::from_query(q.as_deref())?;
+    let opts = figure_options(&mut p, String::new())?;
+    let req = RouteRequest::parse(&rs.app, p)?;
+    let png = blocking(move || {
+        let (o, graph) = run(&rs.app, &req)?;
+        let base = rs.base(&req.profile)?;
+        let zones = req
+            .zones
+            .clone()
+            .unwrap_or_else(|| std::sync::Arc::clone(&rs.app.city().zones));
+        let hazard = hazard_layer_for(&zones, &req.params);
+        let social = path_coords(&graph, &o.social);
+        let shortest = path_coords(&graph, &o.shortest);
+        let (sx, tx) = (&o.social_exposure, &o.shortest_exposure);
+        let bands = |b: [f64; 3]| format!("{:.0} / {:.0} / {:.0} m", b[0], b[1], b[2]);
+        let share = |m: f64, l: f64| if l > 0.0 { 100.0 * m / l } else { 0.0 };
+        let notes = vec![
+            format!("increment: {:+.1} %", o.increment_pct),
+            format!("in zone bands (0-100 / -200 / -300 m):"),
+            format!("  social {}", bands(sx.band_m)),
+            format!("  shortest {}", bands(tx.band_m)),
+            format!(
+                "intersections passed: social {}, shortest {}",
+                sx.intersections_passed, tx.intersections_passed
+            ),
+            format!(
+                "main roads: social {:.0} %, shortest {:.0} %",
+                share(sx.main_road_m, o.social.length_m),
+                share(tx.main_road_m, o.shortest.length_m)
+            ),
+        ];
+        let mut opts = opts;
+        if opts.title.as_deref() == Some("") {
+            opts.title = Some(format!(
+                "{}: social vs shortest route ({})",
+                rs.app.city().name,
+                req.profile
+            ));
+        }
+        Ok(route_comparison(
+            &base,
+            Some(&hazard),
+            &RouteComparison {
+                social: &social,
+                shortest: &shortest,
+                social_label: format!("social route, {:.0} m", o.social.length_m),
+                shortest_label: format!("shortest route, {:.0} m", o.shortest.length_m),
+                notes,
+            },
+            opts,
+        ))
+    })
+    .await?;
+    Ok(png_response(&png, &headers))
+}

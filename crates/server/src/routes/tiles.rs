@@ -1,0 +1,305 @@
+//! `GET /tiles/{z}/{x}/{y}.png` (the street graph, `?profile=type1|type2`) and
+//! `GET /tiles/hazard/{z}/{x}/{y}.png` (zone bands and intersections): 256-px XYZ tiles
+//! drawn by `shyway-render`, off the async executor, kept in a bounded LRU cache, with
+//! `Cache-Control` and an `ETag`. Also serves the browser map: `/` and `/static/...`.
+
+use crate::error::{AppError, Result};
+use crate::routes::params::Params;
+use crate::routes::route::profile_graph;
+use crate::state::AppState;
+use axum::Router;
+use axum::body::{Body, Bytes};
+use axum::extract::{Path, RawQuery, State};
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use shyway_core::HazardParams;
+use shyway_render::{
+    BaseLayer, HazardLayer, TileCache, TileId, empty_tile_png, etag, render_base_png,
+    render_hazard_png,
+};
+use std::collections::BTreeMap;
+use std::convert::Infallible;
+use std::path::PathBuf;
+use std::sync::{Arc, OnceLock};
+use tower_http::services::{ServeDir, ServeFile};
+
+/// Rendered tiles kept in memory (about 10-40 KiB each).
+pub const TILE_CACHE_ENTRIES: usize = 4096;
+
+/// `Cache-Control` of tiles and figures.
+pub const CACHE_CONTROL: &str = "public, max-age=86400";
+
+/// Which tile layer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum Layer {
+    Base,
+    Hazard,
+}
+
+type Key = (Layer, String, u8, u32, u32);
+
+/// A finished PNG and its ETag.
+#[derive(Debug, Clone)]
+pub struct Png {
+    /// The bytes.
+    pub bytes: Bytes,
+    /// Quoted strong ETag.
+    pub etag: Arc<str>,
+}
+
+impl Png {
+    /// Wraps encoded bytes.
+    pub fn new(bytes: Vec<u8>) -> Self {
+        let etag = etag(&bytes).into();
+        Png {
+            bytes: Bytes::from(bytes),
+            etag,
+        }
+    }
+}
+
+/// What the rendering endpoints share: the service state, the drawable layers (built on
+/// first use) and the tile cache.
+#[derive(Debug, Clone)]
+pub struct RenderState {
+    /// The service state.
+    pub app: AppState,
+    inner: Arc<Inner>,
+}
+
+#[derive(Debug)]
+struct Inner {
+    base: BTreeMap<String, OnceLock<Arc<BaseLayer>>>,
+    hazard: OnceLock<Arc<HazardLayer>>,
+    cache: TileCache<Key, Png>,
+    empty: Png,
+}
+
+impl RenderState {
+    /// For a service state; nothing is drawn or precomputed until asked for.
+    pub fn new(app: AppState) -> Self {
+        let base = app
+            .city()
+            .graphs
+            .keys()
+            .map(|k| (k.clone(), OnceLock::new()))
+            .collect();
+        RenderState {
+            app,
+            inner: Arc::new(Inner {
+                base,
+                hazard: OnceLock::new(),
+                cache: TileCache::new(TILE_CACHE_ENTRIES),
+                empty: Png::new(empty_tile_png().to_vec()),
+            }),
+        }
+    }
+
+    /// The base layer of a profile (built once; CPU-bound, call off the executor).
+    pub fn base(&self, profile: &str) -> Result<Arc<BaseLayer>> {
+        let graph = profile_graph(&self.app, profile)?;
+        let cell = self
+            .inner
+            .base
+            .get(profile)
+            .ok_or_else(|| AppError::Internal(format!("no layer slot for {profile}")))?;
+        Ok(Arc::clone(
+            cell.get_or_init(|| Arc::new(BaseLayer::from_graph(&graph))),
+        ))
+    }
+
+    /// The city's hazard overlay with the default (Table 1, column 2) radii.
+    pub fn hazard(&self) -> Arc<HazardLayer> {
+        Arc::clone(self.inner.hazard.get_or_init(|| {
+            Arc::new(hazard_layer_for(
+                &self.app.city().zones,
+                &HazardParams::default(),
+            ))
+        }))
+    }
+
+    /// `(hits, misses, entries)` of the tile cache.
+    pub fn cache_stats(&self) -> (u64, u64, usize) {
+        let (h, m) = self.inner.cache.stats();
+        (h, m, self.inner.cache.len())
+    }
+}
+
+/// A hazard overlay for zones with the band and intersection radii of `params`.
+pub fn hazard_layer_for(zones: &shyway_core::Zones, params: &HazardParams) -> HazardLayer {
+    let mut h = HazardLayer::from_zones(zones);
+    h.bands_m = [params.band_m, 2.0 * params.band_m, 3.0 * params.band_m];
+    h.intersection_m = params.pa_radius_m;
+    h
+}
+
+/// The tile, figure and page routes, with their own shared render state.
+pub fn router(state: &AppState) -> Router<AppState> {
+    let rs = RenderState::new(state.clone());
+    let dir = static_dir();
+    let files = ServeDir::new(&dir)
+        .call_fallback_on_method_not_allowed(true)
+        .not_found_service(tower::service_fn(
+            |req: axum::extract::Request| async move {
+                let path = req
+                    .extensions()
+                    .get::<axum::extract::OriginalUri>()
+                    .map_or_else(|| req.uri().path().to_owned(), |u| u.path().to_owned());
+                Ok::<_, Infallible>(
+                    AppError::NotFound(format!("no file at {path}")).into_response(),
+                )
+            },
+        ));
+    Router::new()
+        .route("/tiles/{z}/{x}/{y}", get(base_tile))
+        .route("/tiles/hazard/{z}/{x}/{y}", get(hazard_tile))
+        .route("/hazard-layer.png", get(super::figures::hazard_layer_png))
+        .route("/route.png", get(super::figures::route_png))
+        .route_service("/", ServeFile::new(dir.join("index.html")))
+        .route_service("/index.html", ServeFile::new(dir.join("index.html")))
+        .nest_service("/static", files)
+        .with_state(rs)
+}
+
+/// Where the page's files are: `SHYWAY_STATIC_DIR`, else `./static` when it has an
+/// `index.html`, else the source tree's `static/`.
+pub fn static_dir() -> PathBuf {
+    if let Some(d) = std::env::var_os("SHYWAY_STATIC_DIR") {
+        return PathBuf::from(d);
+    }
+    let local = PathBuf::from("static");
+    if local.join("index.html").is_file() {
+        return local;
+    }
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../static"))
+}
+
+fn parse_tile(z: &str, x: &str, y: &str) -> Result<TileId> {
+    let num = |name: &str, s: &str| {
+        s.parse::<u64>().map_err(|_| {
+            AppError::InvalidValue(format!("tile {name} must be a whole number, got {s:?}"))
+        })
+    };
+    let y = y.strip_suffix(".png").ok_or_else(|| {
+        AppError::InvalidValue(format!("tile row must look like ROW.png, got {y:?}"))
+    })?;
+    let z = num("z", z)?;
+    let (x, y) = (num("x", x)?, num("y", y)?);
+    TileId::new(z.min(u32::MAX as u64) as u32, x, y)
+        .map_err(|e| AppError::InvalidValue(e.to_string()))
+}
+
+async fn tile(
+    rs: RenderState,
+    layer: Layer,
+    (z, x, y): (String, String, String),
+    query: Option<String>,
+    headers: HeaderMap,
+) -> Result<Response> {
+    let id = parse_tile(&z, &x, &y)?;
+    let mut p = Params::from_query(query.as_deref())?;
+    let name = p.string("profile")?.unwrap_or_else(|| "type1".into());
+    profile_graph(&rs.app, &name)?;
+    // The overlay does not depend on the profile.
+    let profile = if layer == Layer::Base {
+        name
+    } else {
+        String::new()
+    };
+    p.finish()?;
+    let key = (layer, profile, id.z, id.x, id.y);
+    let png = match rs.inner.cache.get(&key) {
+        Some(png) => png,
+        None => {
+            let rs2 = rs.clone();
+            let profile = key.1.clone();
+            let bytes = tokio::task::spawn_blocking(move || -> Result<Vec<u8>> {
+                Ok(match layer {
+                    Layer::Base => render_base_png(&*rs2.base(&profile)?, id),
+                    Layer::Hazard => render_hazard_png(&rs2.hazard(), id),
+                })
+            })
+            .await
+            .map_err(|e| AppError::Internal(format!("tile task failed: {e}")))??;
+            if bytes == empty_tile_png() {
+                rs.inner.empty.clone()
+            } else {
+                let png = Png::new(bytes);
+                rs.inner.cache.put(key, png.clone());
+                png
+            }
+        }
+    };
+    Ok(png_response(&png, &headers))
+}
+
+/// A PNG answer with caching headers, or 304 when the client's `If-None-Match` matches.
+pub fn png_response(png: &Png, headers: &HeaderMap) -> Response {
+    let matches = headers
+        .get(header::IF_NONE_MATCH)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| {
+            v.split(',')
+                .any(|t| t.trim() == &*png.etag || t.trim() == "*")
+        });
+    let etag = HeaderValue::from_str(&png.etag).unwrap_or(HeaderValue::from_static("\"\""));
+    let mut builder = Response::builder()
+        .header(header::CACHE_CONTROL, CACHE_CONTROL)
+        .header(header::ETAG, etag);
+    let body = if matches {
+        builder = builder.status(StatusCode::NOT_MODIFIED);
+        Body::empty()
+    } else {
+        builder = builder
+            .status(StatusCode::OK)
+            .header(header::CONTENT_TYPE, "image/png");
+        Body::from(png.bytes.clone())
+    };
+    builder
+        .body(body)
+        .unwrap_or_else(|e| AppError::Internal(e.to_string()).into_response())
+}
+
+/// `GET /tiles/{z}/{x}/{y}.png?profile=type1`
+async fn base_tile(
+    State(rs): State<RenderState>,
+    Path(zxy): Path<(String, String, String)>,
+    RawQuery(q): RawQuery,
+    headers: HeaderMap,
+) -> Result<Response> {
+    tile(rs, Layer::Base, zxy, q, headers).await
+}
+
+/// `GET /tiles/hazard/{z}/{x}/{y}.png`
+async fn hazard_tile(
+    State(rs): State<RenderState>,
+    Path(zxy): Path<(String, String, String)>,
+    RawQuery(q): RawQuery,
+    headers: HeaderMap,
+) -> Result<Response> {
+    tile(rs, Layer::Hazard, zxy, q, headers).await
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tile_addresses() {
+        assert!(parse_tile("14", "8610", "5863.png").is_ok());
+        for (z, x, y) in [
+            ("21", "0", "0.png"),
+            ("3", "8", "0.png"),
+            ("3", "0", "8.png"),
+            ("a", "0", "0.png"),
+            ("3", "-1", "0.png"),
+            ("3", "0", "0"),
+            ("3", "0", "x.png"),
+            ("99999999999", "0", "0.png"),
+        ] {
+            let e = parse_tile(z, x, y).unwrap_err();
+            assert!(matches!(e, AppError::InvalidValue(_)), "{z}/{x}/{y}: {e:?}");
+        }
+    }
+}

@@ -1,0 +1,200 @@
+// The map in a real browser: Debian's Chromium driven by playwright-core, against the
+// running service at SHYWAY_URL (tests/browser/run.sh starts it).
+'use strict';
+
+const { test, before, after } = require('node:test');
+const assert = require('node:assert/strict');
+const fs = require('node:fs');
+const os = require('node:os');
+const path = require('node:path');
+const { chromium } = require('playwright-core');
+
+const BASE = process.env.SHYWAY_URL;
+const SHOTS = path.resolve(__dirname, '../../artifacts/browser');
+const DUOMO = '45.46420,9.19000';
+const LEONARDO = '45.47800,9.22700';
+
+let context;
+let page;
+const tileStatus = [];
+const consoleErrors = [];
+
+before(async () => {
+  assert.ok(BASE, 'SHYWAY_URL must be set (run tests/browser/run.sh)');
+  fs.mkdirSync(SHOTS, { recursive: true });
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'shyway-chromium-'));
+  context = await chromium.launchPersistentContext(dir, {
+    executablePath: process.env.CHROMIUM_PATH || '/usr/bin/chromium',
+    args: [
+      '--headless',
+      '--no-sandbox',
+      '--disable-gpu',
+      '--disable-quic',
+      '--no-first-run',
+      '--disable-background-networking',
+      '--disable-component-update',
+      '--disable-sync',
+    ],
+    viewport: { width: 1400, height: 900 },
+  });
+  page = context.pages()[0] || (await context.newPage());
+  page.on('response', (r) => {
+    if (r.url().includes('/tiles/')) tileStatus.push([r.url(), r.status()]);
+  });
+  page.on('console', (m) => {
+    if (m.type() === 'error') consoleErrors.push(m.text());
+  });
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+});
+
+after(async () => {
+  if (context) await context.close();
+});
+
+const shot = (name) => page.screenshot({ path: path.join(SHOTS, name) });
+
+test('the page loads centred on the data, with tiles and the ODbL attribution', async () => {
+  await page.goto(BASE + '/', { waitUntil: 'load' });
+  await page.waitForFunction(() => document.getElementById('city').textContent.includes('type1'));
+  // Wait for the base layer's tiles of the fitted view.
+  await page.waitForFunction(
+    () => document.querySelectorAll('.shyway-base img.leaflet-tile-loaded').length >= 6,
+    null,
+    { timeout: 30000 }
+  );
+  await page.waitForFunction(
+    () => document.querySelectorAll('.shyway-hazard img.leaflet-tile-loaded').length >= 6
+  );
+  await page.waitForLoadState('networkidle');
+  const centre = await page.evaluate(() => window.shyway.map.getCenter());
+  assert.ok(Math.abs(centre.lat - 45.46) < 0.1 && Math.abs(centre.lng - 9.19) < 0.1, JSON.stringify(centre));
+  assert.ok(tileStatus.length >= 12, `${tileStatus.length} tile responses`);
+  const bad = tileStatus.filter(([, s]) => s !== 200);
+  assert.deepEqual(bad, [], 'every tile answered 200');
+  // The tiles are real pictures: decoded images with a natural size of 256 px.
+  const sizes = await page.$$eval('.shyway-base img.leaflet-tile-loaded', (imgs) =>
+    imgs.map((i) => i.naturalWidth)
+  );
+  assert.ok(sizes.every((w) => w === 256), JSON.stringify(sizes));
+  const attribution = await page.textContent('.leaflet-control-attribution');
+  assert.match(attribution, /OpenStreetMap contributors/);
+  assert.match(attribution, /ODbL/);
+  assert.equal(await page.isVisible('#error'), false);
+  await shot('01-loaded.png');
+});
+
+test('a route request draws both routes and the comparison', async () => {
+  await page.fill('#from', DUOMO);
+  await page.dispatchEvent('#from', 'change');
+  await page.fill('#to', LEONARDO);
+  await page.dispatchEvent('#to', 'change');
+  await page.selectOption('#preset', 'table1-col2');
+  await page.click('#route-btn');
+  await page.waitForSelector('#comparison:not([hidden])', { timeout: 60000 });
+  assert.equal(await page.locator('path.route-social').count(), 1);
+  assert.equal(await page.locator('path.route-shortest').count(), 1);
+  const inc = await page.textContent('#increment');
+  assert.match(inc, /social route [+-]?\d+\.\d %/);
+  const rows = await page.$$eval('#comparison-table tbody tr', (trs) =>
+    trs.map((tr) => [...tr.children].map((td) => td.textContent))
+  );
+  const byName = Object.fromEntries(rows.map((r) => [r[0], r.slice(1)]));
+  for (const k of ['length', 'in zone band 0-100 m', 'intersections passed', 'on main roads']) {
+    assert.ok(byName[k], `row ${k}`);
+  }
+  const metres = (s) => Number(s.replace(/[^\d.]/g, ''));
+  const [social, shortest] = byName.length.map(metres);
+  assert.ok(shortest > 1500 && social >= shortest, `social ${social} vs shortest ${shortest}`);
+  const href = await page.getAttribute('#route-png', 'href');
+  assert.match(href, /^route\.png\?from=/);
+  await shot('02-route.png');
+});
+
+test('layer toggles: zone bands off and on, betweenness edges with hover scores', async () => {
+  assert.equal(await page.locator('.shyway-hazard').count(), 1);
+  await page.uncheck('#layer-hazard');
+  assert.equal(await page.locator('.shyway-hazard').count(), 0);
+  await shot('03a-hazard-off.png');
+  await page.check('#layer-hazard');
+  assert.equal(await page.locator('.shyway-hazard').count(), 1);
+
+  // Betweenness of the current view: zoom in on the Duomo so that the box is allowed.
+  await page.evaluate(() => window.shyway.map.setView([45.4655, 9.19], 16, { animate: false }));
+  await page.check('#layer-bc');
+  await page.waitForFunction(() => /\d+ edges/.test(document.getElementById('bc-status').textContent), null, {
+    timeout: 60000,
+  });
+  assert.equal(await page.isVisible('#bc-legend'), true);
+  const edges = await page.evaluate(() => window.shyway.bcGroup.getLayers().length);
+  assert.ok(edges > 50, `${edges} edges drawn`);
+  // Hover the middle of one edge: its tooltip shows the hazard score.
+  const pt = await page.evaluate(() => {
+    const m = window.shyway.map;
+    const size = m.getSize();
+    const centre = m.containerPointToLatLng([size.x / 2, size.y / 2]);
+    let best = null;
+    for (const l of window.shyway.bcGroup.getLayers()) {
+      const ll = l.getLatLngs();
+      const mid = ll[Math.floor(ll.length / 2)];
+      const a = ll[0];
+      const p = L.latLng((a.lat + mid.lat) / 2, (a.lng + mid.lng) / 2);
+      const d = p.distanceTo(centre);
+      if (!best || d < best.d) best = { d, p: m.latLngToContainerPoint(ll.length > 2 ? mid : p) };
+    }
+    const r = m.getContainer().getBoundingClientRect();
+    return { x: r.left + best.p.x, y: r.top + best.p.y };
+  });
+  await page.mouse.move(pt.x, pt.y);
+  await page.waitForSelector('.leaflet-tooltip.edge-tip', { timeout: 5000 });
+  assert.match(await page.textContent('.leaflet-tooltip.edge-tip'), /score \d\.\d{3} = HAZ/);
+  await shot('03b-betweenness.png');
+  await page.uncheck('#layer-bc');
+  assert.equal(await page.evaluate(() => window.shyway.bcGroup.getLayers().length), 0);
+});
+
+test('a simulation runs and plays back', async () => {
+  await page.click('#tab-sim');
+  await page.selectOption('#sim-preset', 'five_with_group');
+  await page.selectOption('#sim-pmd', 'type2');
+  await page.click('#sim-run');
+  await page.waitForSelector('#sim-metrics:not([hidden])', { timeout: 60000 });
+  const agents = await page.locator('path.sim-agent').count();
+  assert.ok(agents >= 2, `${agents} agents`);
+  const end = Number(await page.textContent('#sim-end'));
+  assert.ok(end > 1, `end ${end}`);
+  const t0 = Number(await page.textContent('#sim-time'));
+  const p0 = await page.evaluate(() => window.shyway.sim.agents.map((a) => a.dot.getLatLng()));
+  await page.waitForTimeout(1200);
+  const t1 = Number(await page.textContent('#sim-time'));
+  const p1 = await page.evaluate(() => window.shyway.sim.agents.map((a) => a.dot.getLatLng()));
+  assert.ok(t1 > t0, `time advances: ${t0} -> ${t1}`);
+  assert.ok(p1.some((p, i) => p.lat !== p0[i].lat || p.lng !== p0[i].lng), 'agents move');
+  assert.match(await page.textContent('#sim-metrics'), /end time/);
+  await shot('04-simulation.png');
+  // Pause holds the frame.
+  await page.click('#sim-play');
+  const tp = Number(await page.textContent('#sim-time'));
+  await page.waitForTimeout(500);
+  assert.equal(Number(await page.textContent('#sim-time')), tp);
+});
+
+test('an API error is shown as a readable message', async () => {
+  await page.click('#tab-route');
+  await page.fill('#from', DUOMO);
+  await page.dispatchEvent('#from', 'change');
+  await page.fill('#to', '44.40,8.93'); // the sea off Genoa, far from Milan's network
+  await page.dispatchEvent('#to', 'change');
+  await page.click('#route-btn');
+  await page.waitForSelector('#error:not([hidden])', { timeout: 30000 });
+  const text = await page.textContent('#error-text');
+  assert.match(text, /^NoSegment: /);
+  assert.ok(text.length > 25, text);
+  // The map is still there, not blank.
+  assert.ok((await page.locator('.shyway-base img.leaflet-tile-loaded').count()) > 0);
+  await shot('05-error.png');
+  assert.deepEqual(
+    consoleErrors.filter((e) => !/Failed to load resource/.test(e)),
+    [],
+    'no script errors'
+  );
+});
