@@ -87,6 +87,30 @@ fn parse_args() -> Args {
     a
 }
 
+/// CPU time (user + system, all threads) of this process in seconds, from
+/// `/proc/self/stat` (Linux; 10 ms resolution at the usual 100 ticks/s).
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: u64 = fields.get(11)?.parse::<u64>().ok()? + fields.get(12)?.parse::<u64>().ok()?;
+    Some(ticks as f64 / 100.0)
+}
+
+struct Row {
+    name: String,
+    n: usize,
+    m: usize,
+    ours: f64,
+    nk: Option<f64>,
+    ours_cpu: Option<f64>,
+    nk_cpu: Option<f64>,
+    nx: Option<f64>,
+    nk_dev: common::Deviation,
+    nk_node_dev: common::Deviation,
+    nx_dev: Option<common::Deviation>,
+}
+
 fn fmt_secs(s: Option<f64>) -> String {
     s.map_or_else(|| "-".to_owned(), |s| format!("{s:.3}"))
 }
@@ -137,6 +161,7 @@ fn main() {
 
         let ours_bc = betweenness(&g); // warm-up, and the values to compare
         let mut times = Vec::new();
+        let cpu0 = process_cpu_seconds();
         for _ in 0..args.repeat {
             let t0 = Instant::now();
             let bc = betweenness(&g);
@@ -144,6 +169,10 @@ fn main() {
             assert_eq!(bc, ours_bc, "results must be deterministic");
         }
         let ours = times.iter().copied().fold(f64::INFINITY, f64::min);
+        // Mean CPU seconds per run (the comparison below is also per run).
+        let ours_cpu = cpu0
+            .zip(process_cpu_seconds())
+            .map(|(a, b)| (b - a) / args.repeat as f64);
 
         let path = dir.join(format!("graph{i}.json"));
         common::write_graph(&path, tg.n, &tg.edges, None);
@@ -156,6 +185,9 @@ fn main() {
             &["--repeat", &repeat, "--threads", &threads_arg],
         );
         let nk_secs = nk["seconds"].as_f64();
+        let nk_cpu = nk["all_cpu_seconds"].as_array().map(|v| {
+            v.iter().filter_map(serde_json::Value::as_f64).sum::<f64>() / v.len().max(1) as f64
+        });
         let nk_dev = common::deviation(&ours_bc.edges, &common::floats(&nk, "edge_bc"));
         let nk_node_dev = common::deviation(&ours_bc.nodes, &common::floats(&nk, "node_bc"));
 
@@ -167,58 +199,67 @@ fn main() {
         } else {
             (None, None)
         };
-        rows.push((
+        rows.push(Row {
             name,
-            tg.n,
-            tg.edges.len(),
+            n: tg.n,
+            m: tg.edges.len(),
             ours,
-            nk_secs,
-            nx_secs,
+            nk: nk_secs,
+            ours_cpu,
+            nk_cpu,
+            nx: nx_secs,
             nk_dev,
             nk_node_dev,
             nx_dev,
-        ));
+        });
     }
     let _ = std::fs::remove_dir_all(&dir);
 
     println!();
     println!(
-        "exact edge betweenness, {threads} threads, best of {} runs (networkx: 1 run, single-threaded)",
-        args.repeat
+        "exact edge (+node) betweenness, {threads} threads; wall = best of {r} runs, \
+         cpu = mean process CPU time of {r} runs (all threads); networkx: 1 run, 1 thread",
+        r = args.repeat
     );
     println!(
-        "{:<17} {:>6} {:>6} | {:>9} {:>9} {:>7} | {:>9} {:>7} | {:>17} {:>17} {:>17}",
+        "{:<17} {:>6} {:>6} | {:>8} {:>8} {:>7} | {:>8} {:>8} {:>7} | {:>8} {:>7} | {:>15} {:>15} {:>15}",
         "graph",
         "nodes",
         "edges",
-        "shyway s",
+        "ours s",
         "nk s",
+        "nk/ours",
+        "ours cpu",
+        "nk cpu",
         "nk/ours",
         "nx s",
         "nx/ours",
-        "edge dev nk a/r",
-        "node dev nk a/r",
-        "edge dev nx a/r"
+        "edge dev nk",
+        "node dev nk",
+        "edge dev nx"
     );
-    for (name, n, m, ours, nk, nx, nk_dev, nk_node_dev, nx_dev) in rows {
+    for r in rows {
         println!(
-            "{:<17} {:>6} {:>6} | {:>9.3} {:>9} {:>7} | {:>9} {:>7} | {:>17} {:>17} {:>17}",
-            name,
-            n,
-            m,
-            ours,
-            fmt_secs(nk),
-            fmt_ratio(nk.map(|t| t / ours)),
-            fmt_secs(nx),
-            fmt_ratio(nx.map(|t| t / ours)),
-            fmt_dev(Some(nk_dev)),
-            fmt_dev(Some(nk_node_dev)),
-            fmt_dev(nx_dev),
+            "{:<17} {:>6} {:>6} | {:>8.3} {:>8} {:>7} | {:>8} {:>8} {:>7} | {:>8} {:>7} | {:>15} {:>15} {:>15}",
+            r.name,
+            r.n,
+            r.m,
+            r.ours,
+            fmt_secs(r.nk),
+            fmt_ratio(r.nk.map(|t| t / r.ours)),
+            fmt_secs(r.ours_cpu),
+            fmt_secs(r.nk_cpu),
+            fmt_ratio(r.nk_cpu.zip(r.ours_cpu).map(|(a, b)| a / b)),
+            fmt_secs(r.nx),
+            fmt_ratio(r.nx.map(|t| t / r.ours)),
+            fmt_dev(Some(r.nk_dev)),
+            fmt_dev(Some(r.nk_node_dev)),
+            fmt_dev(r.nx_dev),
         );
         for (what, d) in [
-            ("networkit edges", Some(nk_dev)),
-            ("networkit nodes", Some(nk_node_dev)),
-            ("networkx edges", nx_dev),
+            ("networkit edges", Some(r.nk_dev)),
+            ("networkit nodes", Some(r.nk_node_dev)),
+            ("networkx edges", r.nx_dev),
         ] {
             if let Some(d) = d
                 && d.violations > 0
@@ -230,4 +271,5 @@ fn main() {
             }
         }
     }
+    println!("dev = max abs / max rel deviation of our values from the reference's");
 }

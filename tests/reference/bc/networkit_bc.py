@@ -14,7 +14,8 @@ _add_edge_keys; node scores (endpoints excluded) are normalised by
 1/((n-1)(n-2)). networkit itself runs with normalized=False.
 
 OUT_JSON: {"networkit": version, "threads": T, "edge_bc": [...], "node_bc": [...],
-           "seconds": best of R runs, "all_seconds": [...]}
+           "seconds": best of R runs (wall), "all_seconds": [...],
+           "cpu_seconds": best of R runs (process CPU time, all threads), "all_cpu_seconds": [...]}
 Times cover only Betweenness(...) construction and run(). Exits non-zero if
 networkit is missing.
 """
@@ -58,10 +59,13 @@ def main():
     G.indexEdges()
 
     times = []
+    cpu_times = []
     for _ in range(max(1, args.repeat)):
         t0 = time.perf_counter()
+        c0 = time.process_time()
         bc = nk.centrality.Betweenness(G, False, True)
         bc.run()
+        cpu_times.append(time.process_time() - c0)
         times.append(time.perf_counter() - t0)
 
     escores = bc.edgeScores()
@@ -84,6 +88,8 @@ def main():
         "m": len(edges),
         "seconds": min(times),
         "all_seconds": times,
+        "cpu_seconds": min(cpu_times),
+        "all_cpu_seconds": cpu_times,
         "edge_bc": edge_bc,
         "node_bc": node_bc,
     }
