@@ -32,6 +32,9 @@ pub use hazard::{HazardParams, Penalty};
 pub use ids::{EdgeIx, NodeIx, OsmNodeId, OsmWayId};
 pub use osm::{OsmData, OsmError, read_pbf};
 pub use profile::Profile;
-pub use route::{BcCache, BcMode, RouteError, RouteOutcome, RouteQuery, route};
+pub use route::{
+    BatteryOutcome, BcCache, BcMode, RouteError, RouteOutcome, RouteQuery, route,
+    route_with_battery,
+};
 pub use snap::{Snap, TooFar};
 pub use zones::{Zone, ZoneKind, ZoneShape, ZoneSource, Zones, ZonesError};

@@ -73,6 +73,16 @@ pub enum RouteError {
     /// A parameter is out of range.
     #[error(transparent)]
     Invalid(#[from] crate::hazard::InvalidParam),
+    /// The destination is beyond the battery range and no charging station helps.
+    #[error(
+        "the route is {length_m:.0} m, beyond the battery range of {range_m:.0} m, and no charging station within range makes both legs fit"
+    )]
+    OutOfRange {
+        /// Length of the direct social route, metres.
+        length_m: f64,
+        /// The range, metres.
+        range_m: f64,
+    },
 }
 
 /// Betweenness of one sub-network, shared by all queries that use the same box.
@@ -540,4 +550,104 @@ fn exposure(
 
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
+}
+
+/// A route that may stop at a charging station on the way.
+#[derive(Debug, Clone, Serialize)]
+pub struct BatteryOutcome {
+    /// The direct query (its social route is the answer when no stop is needed).
+    pub direct: RouteOutcome,
+    /// With a stop: the station's name and position, and the two legs.
+    pub stop: Option<ChargingStop>,
+}
+
+/// A charging stop and the legs around it.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChargingStop {
+    /// The station's name, if listed.
+    pub name: Option<String>,
+    /// Its position.
+    pub at: LonLat,
+    /// Origin to station.
+    pub to_station: RouteOutcome,
+    /// Station to destination.
+    pub from_station: RouteOutcome,
+}
+
+impl ChargingStop {
+    /// Social length of both legs, metres.
+    pub fn length_m(&self) -> f64 {
+        self.to_station.social.length_m + self.from_station.social.length_m
+    }
+}
+
+/// Stations tried, nearest detour first.
+pub const MAX_STATIONS_TRIED: usize = 5;
+
+/// Routes with a battery range of `range_m` metres: when the social route is longer, the
+/// trip goes via the charging station (of `q.zones`) whose two legs each fit the range
+/// and cost least under the social weights.
+pub fn route_with_battery(
+    graph: &StreetGraph,
+    cache: &BcCache,
+    q: &RouteQuery,
+    range_m: f64,
+) -> Result<BatteryOutcome, RouteError> {
+    let direct = route(graph, cache, q)?;
+    if direct.social.length_m <= range_m {
+        return Ok(BatteryOutcome { direct, stop: None });
+    }
+    let mut stations: Vec<(f64, &crate::zones::Zone)> = q
+        .zones
+        .of_kind(crate::zones::ZoneKind::ChargingStation)
+        .map(|z| {
+            let at = z.anchor();
+            (haversine_m(q.from, at) + haversine_m(at, q.to), z)
+        })
+        .filter(|(_, z)| haversine_m(q.from, z.anchor()) <= range_m)
+        .collect();
+    stations.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut best: Option<(f64, ChargingStop)> = None;
+    for (_, z) in stations.into_iter().take(MAX_STATIONS_TRIED) {
+        let at = z.anchor();
+        let leg = |from, to| {
+            route(
+                graph,
+                cache,
+                &RouteQuery {
+                    from,
+                    to,
+                    ..q.clone()
+                },
+            )
+        };
+        let (Ok(a), Ok(b)) = (leg(q.from, at), leg(at, q.to)) else {
+            continue;
+        };
+        if a.social.length_m > range_m || b.social.length_m > range_m {
+            continue;
+        }
+        let cost = a.social.cost + b.social.cost;
+        if best.as_ref().is_none_or(|(c, _)| cost < *c) {
+            best = Some((
+                cost,
+                ChargingStop {
+                    name: z.name.clone(),
+                    at,
+                    to_station: a,
+                    from_station: b,
+                },
+            ));
+        }
+    }
+    match best {
+        Some((_, stop)) => Ok(BatteryOutcome {
+            direct,
+            stop: Some(stop),
+        }),
+        None => Err(RouteError::OutOfRange {
+            length_m: direct.social.length_m,
+            range_m,
+        }),
+    }
 }

@@ -136,6 +136,17 @@ pub fn run(args: EvaluateArgs) -> anyhow::Result<()> {
         if i % 10 == 0 {
             bar.set_message(format!("({failed} without route)"));
         }
+        // The bar only draws on a terminal; logs get a line every 5 %.
+        let step = (pairs.len() / 20).max(1);
+        if bar.is_hidden() && ((i + 1) % step == 0 || i + 1 == pairs.len()) {
+            let el = t1.elapsed().as_secs_f64();
+            eprintln!(
+                "progress: {}/{} pairs, {failed} without route, {el:.0} s elapsed, eta {:.0} s",
+                i + 1,
+                pairs.len(),
+                el / (i + 1) as f64 * (pairs.len() - i - 1) as f64
+            );
+        }
     }
     bar.finish();
     let elapsed = t1.elapsed().as_secs_f64();
@@ -197,13 +208,11 @@ fn table(
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in rows {
-        let p = HazardParams::preset(&r.name).unwrap_or_else(|| {
-            HazardParams {
-                penalty: Penalty::PerMetre {
-                    factor: args.per_metre_factor,
-                },
-                ..HazardParams::default()
-            }
+        let p = HazardParams::preset(&r.name).unwrap_or_else(|| HazardParams {
+            penalty: Penalty::PerMetre {
+                factor: args.per_metre_factor,
+            },
+            ..HazardParams::default()
         });
         let study = STUDY
             .iter()

@@ -305,3 +305,43 @@ async fn hazard_layer_shows_the_subnetwork_with_scores_zones_and_classed_nodes()
         (StatusCode::BAD_REQUEST, Some("InvalidQuery"))
     );
 }
+
+#[tokio::test]
+async fn battery_range_routes_via_the_charging_station_that_fits() {
+    let (_, base) = get(&format!("/route?{PAIR}")).await;
+    let social = base["features"][0]["geometry"]["coordinates"]
+        .as_array()
+        .unwrap();
+    let length = base["features"][0]["properties"]["length_m"]
+        .as_f64()
+        .unwrap();
+    let mid = &social[social.len() / 2];
+    let zones = json!({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {"kind": "charging_station", "name": "Midway"}, "geometry": {"type": "Point", "coordinates": mid}},
+        {"type": "Feature", "properties": {"kind": "charging_station", "name": "Too far"}, "geometry": {"type": "Point", "coordinates": [9.30, 45.52]}}
+    ]});
+    let range = (length * 0.7).round();
+    let body = json!({"from": [45.4705, 9.1795], "to": [45.4745, 9.2050], "battery_range_m": range, "zones": zones});
+    let (status, out) = post("/route", "application/json", body.to_string()).await;
+    assert_eq!(status, StatusCode::OK, "{out}");
+    let p = &out["features"][0]["properties"];
+    assert_eq!(p["charging_stop"]["name"], "Midway");
+    for leg in p["legs"].as_array().unwrap() {
+        assert!(leg["length_m"].as_f64().unwrap() <= range, "{leg}");
+    }
+    // Within range: no stop.
+    let body = json!({"from": [45.4705, 9.1795], "to": [45.4745, 9.2050], "battery_range_m": length * 2.0, "zones": zones});
+    let (_, out) = post("/route", "application/json", body.to_string()).await;
+    assert!(
+        out["features"][0]["properties"]
+            .get("charging_stop")
+            .is_none()
+    );
+    // Out of range with no station close enough.
+    let (status, out) = get(&format!("/route?{PAIR}&battery_range_m=500")).await;
+    assert_eq!(
+        (status, out["code"].as_str()),
+        (StatusCode::UNPROCESSABLE_ENTITY, Some("NoRoute")),
+        "{out}"
+    );
+}

@@ -151,7 +151,7 @@ pub async fn route_png(
     let opts = figure_options(&mut p, String::new())?;
     let req = RouteRequest::parse(&rs.app, p)?;
     let png = blocking(move || {
-        let (o, graph) = run(&rs.app, &req)?;
+        let (o, _stop, graph) = run(&rs.app, &req)?;
         let base = rs.base(&req.profile)?;
         let zones = req
             .zones

@@ -10,7 +10,7 @@ use axum::extract::rejection::BytesRejection;
 use axum::extract::{RawQuery, State};
 use axum::http::HeaderMap;
 use serde_json::{Value, json};
-use shyway_core::route::{Exposure, RoutePath};
+use shyway_core::route::{ChargingStop, Exposure, RoutePath};
 use shyway_core::usage::UsageDensity;
 use shyway_core::zones::{ZoneSource, Zones};
 use shyway_core::{
@@ -37,6 +37,8 @@ pub struct RouteRequest {
     pub zones: Option<Arc<Zones>>,
     /// Usage density (IC).
     pub usage: Option<Arc<UsageDensity>>,
+    /// Battery range in metres: beyond it, the route stops at a charging station.
+    pub battery_range_m: Option<f64>,
 }
 
 /// Largest number of sampled betweenness sources a request may ask for.
@@ -101,6 +103,14 @@ impl RouteRequest {
                     .map_err(|e| AppError::InvalidValue(e.to_string()))?,
             )),
         };
+        let battery_range_m = p.number("battery_range_m")?;
+        if let Some(r) = battery_range_m
+            && !(100.0..=1_000_000.0).contains(&r)
+        {
+            return Err(AppError::InvalidValue(format!(
+                "battery_range_m = {r}: must be between 100 m and 1000 km"
+            )));
+        }
         if usage.is_some() && params.ic_max == 0.0 {
             return Err(AppError::InvalidQuery(
                 "usage density given but ic_max is 0: set ic_max to weigh it".into(),
@@ -116,6 +126,7 @@ impl RouteRequest {
             bc,
             zones,
             usage,
+            battery_range_m,
         })
     }
 }
@@ -136,8 +147,12 @@ pub fn profile_graph(state: &AppState, name: &str) -> Result<Arc<StreetGraph>> {
     })
 }
 
-/// Runs a parsed request (CPU-bound: call it off the async executor).
-pub fn run(state: &AppState, req: &RouteRequest) -> Result<(RouteOutcome, Arc<StreetGraph>)> {
+/// Runs a parsed request (CPU-bound: call it off the async executor). With a battery
+/// range the answer may carry a charging stop.
+pub fn run(
+    state: &AppState,
+    req: &RouteRequest,
+) -> Result<(RouteOutcome, Option<ChargingStop>, Arc<StreetGraph>)> {
     let graph = profile_graph(state, &req.profile)?;
     let zones = req
         .zones
@@ -154,15 +169,26 @@ pub fn run(state: &AppState, req: &RouteRequest) -> Result<(RouteOutcome, Arc<St
         usage: req.usage.as_deref(),
         bc: req.bc,
     };
-    let outcome = shyway_core::route(&graph, state.bc_cache(), &q).map_err(route_error)?;
-    Ok((outcome, graph))
+    match req.battery_range_m {
+        None => {
+            let outcome = shyway_core::route(&graph, state.bc_cache(), &q).map_err(route_error)?;
+            Ok((outcome, None, graph))
+        }
+        Some(range) => {
+            let b = shyway_core::route_with_battery(&graph, state.bc_cache(), &q, range)
+                .map_err(route_error)?;
+            Ok((b.direct, b.stop, graph))
+        }
+    }
 }
 
 /// Maps routing errors to the API's codes.
 pub fn route_error(e: RouteError) -> AppError {
     match e {
         RouteError::TooFar { .. } => AppError::NoSegment(e.to_string()),
-        RouteError::NoRoute { .. } => AppError::NoRoute(e.to_string()),
+        RouteError::NoRoute { .. } | RouteError::OutOfRange { .. } => {
+            AppError::NoRoute(e.to_string())
+        }
         RouteError::SamePoint(_) | RouteError::Invalid(_) => AppError::InvalidValue(e.to_string()),
     }
 }
@@ -190,10 +216,11 @@ fn exposure_json(x: &Exposure, length_m: f64) -> Value {
     })
 }
 
-/// The GeoJSON answer for an outcome.
+/// The GeoJSON answer for an outcome (and its charging stop, if any).
 pub fn outcome_geojson(
     req: &RouteRequest,
     o: &RouteOutcome,
+    stop: Option<&ChargingStop>,
     graph: &StreetGraph,
     zones_source: &ZoneSource,
 ) -> Value {
@@ -216,10 +243,45 @@ pub fn outcome_geojson(
         })
     };
     let t = &o.timings;
+    let social = match stop {
+        None => feature("social", &o.social, &o.social_exposure),
+        Some(stop) => {
+            let (a, b) = (&stop.to_station, &stop.from_station);
+            let mut f = feature("social", &a.social, &a.social_exposure);
+            let mut coords = path_geometry(graph, &a.social);
+            coords.extend(path_geometry(graph, &b.social).into_iter().skip(1));
+            f["geometry"]["coordinates"] = json!(coords);
+            let mut ids: Vec<i64> = a
+                .social
+                .nodes
+                .iter()
+                .map(|n| graph.node(*n).osm_id.0)
+                .collect();
+            ids.extend(
+                b.social
+                    .nodes
+                    .iter()
+                    .skip(1)
+                    .map(|n| graph.node(*n).osm_id.0),
+            );
+            let length = stop.length_m();
+            let p = &mut f["properties"];
+            p["node_ids"] = json!(ids);
+            p["length_m"] = json!(round1(length));
+            p["cost"] = json!(round1(a.social.cost + b.social.cost));
+            p["increment_pct"] = json!(round3((length / o.shortest.length_m - 1.0) * 100.0));
+            p["charging_stop"] = json!({"name": stop.name, "lat": stop.at.lat, "lon": stop.at.lon});
+            p["legs"] = json!([
+                {"length_m": round1(a.social.length_m), "cost": round1(a.social.cost), "exposure": exposure_json(&a.social_exposure, a.social.length_m)},
+                {"length_m": round1(b.social.length_m), "cost": round1(b.social.cost), "exposure": exposure_json(&b.social_exposure, b.social.length_m)},
+            ]);
+            f
+        }
+    };
     json!({
         "type": "FeatureCollection",
         "features": [
-            feature("social", &o.social, &o.social_exposure),
+            social,
             feature("shortest", &o.shortest, &o.shortest_exposure),
         ],
         "meta": {
@@ -233,6 +295,8 @@ pub fn outcome_geojson(
             "params": req.params,
             "bc": req.bc,
             "bc_cached": o.bc_cached,
+            "battery_range_m": req.battery_range_m,
+            "charging_stop": stop.map(|s| json!({"name": s.name, "lat": s.at.lat, "lon": s.at.lon})),
             "zones": zones_source,
             "timings_ms": {
                 "snap": round3(t.snap_ms),
@@ -249,12 +313,12 @@ pub fn outcome_geojson(
 
 async fn answer(state: AppState, req: RouteRequest) -> Result<Json<Value>> {
     let body = tokio::task::spawn_blocking(move || {
-        let (o, graph) = run(&state, &req)?;
+        let (o, stop, graph) = run(&state, &req)?;
         let source = match &req.zones {
             Some(z) => z.source.clone(),
             None => state.city().zones.source.clone(),
         };
-        Ok::<_, AppError>(outcome_geojson(&req, &o, &graph, &source))
+        Ok::<_, AppError>(outcome_geojson(&req, &o, stop.as_ref(), &graph, &source))
     })
     .await
     .map_err(|e| AppError::Internal(format!("route task failed: {e}")))??;
