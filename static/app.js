@@ -94,6 +94,8 @@
   hazardLayer.addTo(map);
 
   // ---- data extent, attribution -----------------------------------------------------------
+  let moved = false;
+  map.on('mousedown keydown', () => (moved = true));
   api('health')
     .then((h) => {
       state.health = h;
@@ -116,8 +118,13 @@
           const [lat, lon, z] = view.split(',').map(Number);
           map.setView([lat, lon], z || 15);
         } else {
-          map.fitBounds(bounds);
-          if (map.getZoom() < 13) map.setView(bounds.getCenter(), 13);
+          // Centred on the data (where it is densest), close enough in to read the streets.
+          map.setView(bounds.getCenter(), Math.max(14, Math.min(16, map.getBoundsZoom(bounds))));
+          api('tiles.json?profile=' + encodeURIComponent(state.profile))
+            .then((tj) => {
+              if (!moved && tj.center) map.setView([tj.center[1], tj.center[0]], tj.center[2] || 14);
+            })
+            .catch(() => {});
         }
       }
     })
@@ -131,6 +138,13 @@
         t.setAttribute('aria-selected', t === tab ? 'true' : 'false');
         $(t.dataset.view).hidden = t !== tab;
       }
+      // Each view shows its own vector layers.
+      const simView = tab.dataset.view === 'sim-view';
+      const show = (layer, on) => (on ? map.hasLayer(layer) || layer.addTo(map) : map.removeLayer(layer));
+      show(simGroup, simView);
+      show(routeGroup, !simView);
+      for (const which of ['from', 'to']) show(markers[which], !simView && state[which] !== null);
+      if (!simView) stop();
     });
   }
 
@@ -495,7 +509,7 @@
     $('sim-scrub').max = String(sim.end);
     $('sim-scrub').disabled = false;
     $('sim-play').disabled = false;
-    if (bounds.isValid()) map.fitBounds(bounds, { padding: [40, 40], maxZoom: 20 });
+    if (bounds.isValid()) map.fitBounds(bounds, { padding: [60, 60], maxZoom: 19 });
     showMetrics(fc.meta || {});
     setTime(0);
     play();

@@ -51,7 +51,19 @@ after(async () => {
   if (context) await context.close();
 });
 
-const shot = (name) => page.screenshot({ path: path.join(SHOTS, name) });
+// Screenshots once the map has settled: animations done, tiles loaded.
+async function shot(name) {
+  await page.waitForFunction(() => !document.querySelector('.leaflet-zoom-anim'));
+  await page
+    .waitForFunction(
+      () => document.querySelectorAll('img.leaflet-tile:not(.leaflet-tile-loaded)').length === 0,
+      null,
+      { timeout: 15000 }
+    )
+    .catch(() => {});
+  await page.waitForTimeout(400);
+  await page.screenshot({ path: path.join(SHOTS, name) });
+}
 
 test('the page loads centred on the data, with tiles and the ODbL attribution', async () => {
   await page.goto(BASE + '/', { waitUntil: 'load' });

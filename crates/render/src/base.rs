@@ -146,7 +146,8 @@ impl BaseLayer {
             anti_alias: true,
             ..Paint::default()
         };
-        if zoom >= 14.5 {
+        let cased = zoom >= 14.5;
+        if cased {
             for (class, path) in &paths {
                 let s = class.style();
                 if let Some(c) = s.casing {
@@ -158,7 +159,13 @@ impl BaseLayer {
         }
         for (class, path) in &paths {
             let s = class.style();
-            paint.set_color(s.fill);
+            // Without casings the light fills vanish on a light background: draw the
+            // outline colour instead.
+            paint.set_color(if cased {
+                s.fill
+            } else {
+                s.casing.unwrap_or(s.fill)
+            });
             let w = s.width(zoom);
             let mut stroke = round_stroke(w);
             if let Some([on, off]) = s.dash {

@@ -181,3 +181,23 @@ async fn the_page_and_its_files() {
         assert_eq!(a.json()["code"], "NotFound", "{f}");
     }
 }
+
+#[tokio::test]
+async fn tilejson_describes_the_layers() {
+    let a = get("/tiles.json?profile=type2").await;
+    assert_eq!(a.status, StatusCode::OK);
+    let j = a.json();
+    assert_eq!(j["tilejson"], "3.0.0");
+    assert!(j["tiles"][0].as_str().unwrap().ends_with("profile=type2"));
+    let c = j["center"].as_array().unwrap();
+    let (lon, lat) = (c[0].as_f64().unwrap(), c[1].as_f64().unwrap());
+    assert!(
+        (lon - 9.19).abs() < 0.08 && (lat - 45.465).abs() < 0.05,
+        "{lon}, {lat}"
+    );
+    assert!(j["attribution"].as_str().unwrap().contains("OpenStreetMap"));
+    assert_eq!(
+        get("/tiles.json?profile=x").await.status,
+        StatusCode::BAD_REQUEST
+    );
+}

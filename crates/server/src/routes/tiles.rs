@@ -3,16 +3,18 @@
 //! drawn by `shyway-render`, off the async executor, kept in a bounded LRU cache, with
 //! `Cache-Control` and an `ETag`. Also serves the browser map: `/` and `/static/...`.
 
+use crate::embedded::ATTRIBUTION;
 use crate::error::{AppError, Result};
 use crate::routes::params::Params;
 use crate::routes::route::profile_graph;
 use crate::state::AppState;
-use axum::Router;
 use axum::body::{Body, Bytes};
 use axum::extract::{Path, RawQuery, State};
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
+use axum::{Json, Router};
+use serde_json::{Value, json};
 use shyway_core::HazardParams;
 use shyway_render::{
     BaseLayer, HazardLayer, TileCache, TileId, empty_tile_png, etag, render_base_png,
@@ -152,6 +154,7 @@ pub fn router(state: &AppState) -> Router<AppState> {
             },
         ));
     Router::new()
+        .route("/tiles.json", get(tilejson))
         .route("/tiles/{z}/{x}/{y}", get(base_tile))
         .route("/tiles/hazard/{z}/{x}/{y}", get(hazard_tile))
         .route("/hazard-layer.png", get(super::figures::hazard_layer_png))
@@ -259,6 +262,33 @@ pub fn png_response(png: &Png, headers: &HeaderMap) -> Response {
     builder
         .body(body)
         .unwrap_or_else(|e| AppError::Internal(e.to_string()).into_response())
+}
+
+/// `GET /tiles.json?profile=type1`: TileJSON 3.0.0 of both layers, with the data's bounds
+/// and a centre where the data is densest (the median node position).
+async fn tilejson(State(rs): State<RenderState>, RawQuery(q): RawQuery) -> Result<Json<Value>> {
+    let mut p = Params::from_query(q.as_deref())?;
+    let profile = p.string("profile")?.unwrap_or_else(|| "type1".into());
+    p.finish()?;
+    let graph = profile_graph(&rs.app, &profile)?;
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(0.0)
+    };
+    let lon = median(graph.nodes().map(|(_, n)| n.pos.lon).collect());
+    let lat = median(graph.nodes().map(|(_, n)| n.pos.lat).collect());
+    let b = graph.bbox();
+    Ok(Json(json!({
+        "tilejson": "3.0.0",
+        "name": format!("Shyway {} ({profile})", rs.app.city().name),
+        "tiles": [format!("/tiles/{{z}}/{{x}}/{{y}}.png?profile={profile}")],
+        "overlays": {"hazard": ["/tiles/hazard/{z}/{x}/{y}.png"]},
+        "minzoom": 0,
+        "maxzoom": shyway_render::MAX_ZOOM,
+        "bounds": [b.min_lon, b.min_lat, b.max_lon, b.max_lat],
+        "center": [lon, lat, 14],
+        "attribution": ATTRIBUTION,
+    })))
 }
 
 /// `GET /tiles/{z}/{x}/{y}.png?profile=type1`
