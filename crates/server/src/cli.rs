@@ -70,6 +70,9 @@ pub struct ImportArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Build only this profile's graph (default: all).
+    #[arg(long)]
+    pub profile: Option<String>,
 }
 
 fn overrides(data: &DataArgs, listen: Option<SocketAddr>, json_logs: bool) -> Overrides {
@@ -151,7 +154,18 @@ fn import(args: ImportArgs) -> anyhow::Result<()> {
     let (data, label) = city::read_map(&config.map)?;
     let parse = t0.elapsed();
     let t1 = Instant::now();
-    let graphs = city::build_graphs(&data, &config.profiles, &label)?;
+    let profiles: Vec<_> = match &args.profile {
+        None => config.profiles.clone(),
+        Some(name) => vec![
+            config
+                .profiles
+                .iter()
+                .find(|p| &p.name == name)
+                .cloned()
+                .ok_or_else(|| anyhow::anyhow!("no profile {name:?} in the configuration"))?,
+        ],
+    };
+    let graphs = city::build_graphs(&data, &profiles, &label)?;
     let build = t1.elapsed();
     let total = t0.elapsed();
     let peak_mb = peak_rss_mb();
