@@ -20,16 +20,33 @@
 //!   equally among the parallel edges whose length equals the pair's minimum;
 //!   longer parallel edges get `0`.
 //! * **Self-loops get `0`** and are ignored by the search. This matches
-//!   NetworkX for self-loops of positive length; for a self-loop of length
-//!   `0` NetworkX double-counts the loop node's paths (an artefact of its tie
-//!   test hitting the loop), and this crate deliberately does not copy that.
+//!   NetworkX for self-loops of positive length. For a self-loop of length
+//!   `0` NetworkX's tie test accepts the loop as a zero-length detour: the
+//!   loop gets a nonzero value and the node's path count is doubled, which
+//!   can skew other edges too. This crate deliberately does not copy that;
+//!   it is the only known difference.
 //!
-//! Graphs whose lengths are all positive and not negligible against the
-//! total length (the normal case for streets) take a fast path. Otherwise
-//! (zero-length edges) the search reproduces NetworkX's heap discipline
-//! exactly — a binary heap of `(dist, push counter)` with lazy deletion, and
-//! NetworkX's treatment of ties that reach already settled nodes — so that
-//! even then the results agree.
+//! # How
+//!
+//! Brandes' algorithm from every source, in parallel over sources (rayon),
+//! with per-thread buffers that are reused, so nothing is allocated per
+//! source. Nodes are renumbered internally in breadth-first order for cache
+//! locality. Predecessors are not stored: the accumulation re-scans each
+//! node's incoming node pairs and re-tests `dist[v] + len == dist[w]` with
+//! the same floating-point operation, which gives exactly NetworkX's
+//! predecessor sets.
+//!
+//! * If all lengths are positive and not negligible against the total length
+//!   (the normal case for streets), the order in which equal distances are
+//!   settled cannot change the result, and the search uses a bucket queue
+//!   with buckets slightly narrower than the shortest edge (so a bucket's
+//!   nodes are final when it is reached; branch-free relaxation) or, when
+//!   lengths span more than about 8,000 shortest edges, a radix heap.
+//! * Otherwise (zero-length edges) the search reproduces NetworkX's heap
+//!   discipline exactly — a binary heap of `(dist, push counter)` with lazy
+//!   deletion, arcs in NetworkX's adjacency order, and NetworkX's handling
+//!   of ties that reach already settled nodes — so that even then the
+//!   results agree.
 //!
 //! Results are deterministic: sources are split into a fixed number of
 //! chunks, independent of the number of threads, and chunk sums are added in

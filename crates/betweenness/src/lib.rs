@@ -18,6 +18,19 @@
 //! with per-thread buffers (no allocation per source). Lengths only matter
 //! through their ratios and sums; metres are the convention throughout.
 //!
+//! # Checked against and measured
+//!
+//! Every edge and node value agrees with NetworkX 3.6.1 and networkit 11.3
+//! to a relative 2.2e-16 (one rounding) on the test graphs of
+//! `tests/reference_crosscheck.rs` and on a real 5 km box of Milan (4,836
+//! nodes, 10,144 edges). On the 60 x 60 test grid (3,600 nodes, 7,807 edges,
+//! the size of a Milan test box) exact edge and node betweenness takes about
+//! 0.13 s on 2 cores (0.27 CPU-seconds), 5-6x less than networkit; the Milan
+//! box takes about 1.1 CPU-seconds, 4.4x less than networkit and ~400x less
+//! than NetworkX. Run `cargo run -p shyway-betweenness --release --example
+//! bench_vs_reference` to reproduce; `tests/reference/bc/README.md` has the
+//! table.
+//!
 //! ```
 //! use shyway_betweenness::{Csr, edge_betweenness, dijkstra};
 //! // A two-way street 0 <-> 1 <-> 2 (80 m and 120 m) and a one-way bypass 0 -> 2 of 250 m.
