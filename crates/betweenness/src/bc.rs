@@ -41,7 +41,7 @@
 //!   settled cannot change the result, and the search uses a bucket queue
 //!   with buckets slightly narrower than the shortest edge (so a bucket's
 //!   nodes are final when it is reached; branch-free relaxation) or, when
-//!   lengths span more than about 8,000 shortest edges, a radix heap.
+//!   lengths span more than about 32,000 shortest edges, a radix heap.
 //! * Otherwise (zero-length edges) the search reproduces NetworkX's heap
 //!   discipline exactly — a binary heap of `(dist, push counter)` with lazy
 //!   deletion, arcs in NetworkX's adjacency order, and NetworkX's handling
@@ -282,7 +282,7 @@ enum Strategy {
 }
 
 /// Largest bucket count for [`Strategy::Buckets`].
-const MAX_BUCKETS: usize = 1 << 13;
+const MAX_BUCKETS: usize = 1 << 15;
 
 impl PairGraph {
     fn strategy(&self) -> Strategy {
@@ -970,9 +970,9 @@ mod tests {
 
     #[test]
     fn wide_length_range_falls_back_to_the_radix_heap() {
-        // 0.01 m next to 300 m would need too many buckets.
+        // 1 mm next to ~200 m would need too many buckets.
         let mut tg = crate::testgraph::street_grid(&crate::testgraph::GridParams::small(), 8);
-        tg.edges[3].2 = 0.01;
+        tg.edges[3].2 = 0.001;
         let g = Csr::from_edges(tg.n, &tg.edges).unwrap();
         let pg = PairGraph::new(&g);
         assert_eq!(pg.strategy(), Strategy::Radix);
