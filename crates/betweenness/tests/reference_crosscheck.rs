@@ -96,7 +96,17 @@ fn cases() -> Vec<Case> {
         n: z.n,
         edges,
     };
-    vec![tie_case, real_case, zero_case]
+    // A real street graph: 1.2 km box around Milan's Duomo, made by
+    // tests/reference/bc/osm_box_graph.py (map data (c) OpenStreetMap
+    // contributors, ODbL 1.0).
+    let (n, edges) =
+        common::read_graph(&common::repo_root().join("tests/reference/bc/milan_duomo_1200m.json"));
+    let milan_case = Case {
+        name: "Milan Duomo 1.2 km box (OSM)",
+        n,
+        edges,
+    };
+    vec![tie_case, real_case, zero_case, milan_case]
 }
 
 fn has_zero_length(c: &Case) -> bool {
