@@ -16,7 +16,7 @@ import urllib.error
 import urllib.request
 
 # Relative weights of the mix (lines per kept request).
-WEIGHTS = {"route": 6, "hazard-layer": 3, "tiles": 6, "simulate": 2, "health": 1}
+WEIGHTS = {"route": 15, "hazard-layer": 3, "tiles": 6, "simulate": 2, "health": 1}
 
 
 def get(base, path, timeout=120):
@@ -49,7 +49,9 @@ def main():
     pt = lambda: (cy + rng.uniform(-hh, hh), cx + rng.uniform(-hw, hw))  # noqa: E731
 
     candidates = {"health": ["/health"], "route": [], "hazard-layer": [], "tiles": [], "simulate": []}
-    for i in range(10):
+    # Few distinct routes: each new sub-network box costs one exact betweenness computation
+    # (15-20 s for Milan here) on its first call.
+    for i in range(4):
         (a_lat, a_lon), (b_lat, b_lon) = pt(), pt()
         profile = "type1" if i % 2 == 0 else "type2"
         candidates["route"].append(

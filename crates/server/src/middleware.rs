@@ -118,6 +118,29 @@ pub async fn etag(req: Request, next: Next) -> Response {
     Response::from_parts(parts, Body::from(bytes))
 }
 
+/// Middleware: the bare `405 Method Not Allowed` axum answers for a known path gets the one
+/// JSON error shape (code `MethodNotAllowed`), keeping its `Allow` header.
+pub async fn json_errors(req: Request, next: Next) -> Response {
+    let method = req.method().clone();
+    let path = req.uri().path().to_owned();
+    let response = next.run(req).await;
+    if response.status() != StatusCode::METHOD_NOT_ALLOWED
+        || response.headers().contains_key(header::CONTENT_TYPE)
+    {
+        return response;
+    }
+    let allow = response.headers().get(header::ALLOW).cloned();
+    let body = crate::error::ErrorBody {
+        code: "MethodNotAllowed",
+        message: format!("{path} does not take {method}"),
+    };
+    let mut out = (StatusCode::METHOD_NOT_ALLOWED, axum::Json(body)).into_response();
+    if let Some(allow) = allow {
+        out.headers_mut().insert(header::ALLOW, allow);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
