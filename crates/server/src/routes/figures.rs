@@ -62,72 +62,102 @@ async fn blocking(f: impl FnOnce() -> Result<Vec<u8>> + Send + 'static) -> Resul
     Ok(Png::new(bytes))
 }
 
+/// What edges of a hazard map are shaded by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shade {
+    /// Scaled betweenness.
+    Bc,
+    /// HAZ + PA + BC + IC.
+    Score,
+    /// No shading.
+    None,
+}
+
+/// Reads a hazard-map request: the `/hazard-layer` parameters plus `shade`, `width`,
+/// `height` and `title`.
+pub fn parse_hazard_map(
+    rs: &RenderState,
+    query: Option<&str>,
+) -> Result<(LayerRequest, Shade, FigureOptions)> {
+    let mut p = Params::from_query(query)?;
+    let opts = figure_options(&mut p, String::new())?;
+    let shade = match p.string("shade")?.as_deref() {
+        None | Some("bc") => Shade::Bc,
+        Some("score") => Shade::Score,
+        Some("none") => Shade::None,
+        Some(other) => {
+            return Err(AppError::InvalidValue(format!(
+                "shade must be bc, score or none, got {other:?}"
+            )));
+        }
+    };
+    let req = LayerRequest::parse(&rs.app, p)?;
+    Ok((req, shade, opts))
+}
+
+/// Draws a hazard map (CPU-bound: computes the box's betweenness unless cached).
+pub fn hazard_map_png(
+    rs: &RenderState,
+    req: &LayerRequest,
+    shade: Shade,
+    mut opts: FigureOptions,
+) -> Result<Vec<u8>> {
+    let graph = profile_graph(&rs.app, &req.profile)?;
+    let base = rs.base(&req.profile)?;
+    let zones = &rs.app.city().zones;
+    let mut hazard = hazard_layer_for(zones, &req.params);
+    let mut sub_info = None;
+    if shade != Shade::None {
+        let square = SquareBox::from_bbox(req.bbox);
+        let (sub, _) = rs.app.bc_cache().get(&graph, square, BcMode::Exact);
+        let scores = score_edges(&graph, &sub, zones, &req.params, None);
+        let values = sub.net.edges.iter().enumerate().map(|(i, &e)| {
+            let v = if shade == Shade::Bc {
+                scores.bc[i]
+            } else {
+                scores.score(i)
+            };
+            (graph.edge(e).geometry.clone(), v)
+        });
+        let (max, label) = if shade == Shade::Bc {
+            (Some(req.params.bc_max), "BC")
+        } else {
+            (None, "edge score")
+        };
+        hazard = hazard.with_edge_values(EdgeValues::new(values, max).with_label(label));
+        sub_info = Some((sub.net.node_count(), sub.net.edge_count()));
+    }
+    if opts.title.as_deref() == Some("") {
+        opts.title = Some(format!(
+            "{}: hazard layer ({})",
+            rs.app.city().name,
+            req.profile
+        ));
+    }
+    let mut fig = Figure::new(req.bbox, opts);
+    fig.draw_base(&base);
+    fig.draw_hazard(&hazard);
+    if let Some((n, m)) = sub_info {
+        fig.note(format!(
+            "shading: {}; sub-network {n} nodes, {m} edges",
+            if shade == Shade::Bc {
+                "BC, scaled to [0, bc_max]"
+            } else {
+                "HAZ+PA+BC+IC"
+            }
+        ));
+    }
+    Ok(fig.png())
+}
+
 /// `GET /hazard-layer.png?bbox=MIN_LON,MIN_LAT,MAX_LON,MAX_LAT&profile=type1[&shade=bc|score|none]`
 pub async fn hazard_layer_png(
     State(rs): State<RenderState>,
     RawQuery(q): RawQuery,
     headers: HeaderMap,
 ) -> Result<Response> {
-    let mut p = Params::from_query(q.as_deref())?;
-    let opts = figure_options(&mut p, String::new())?;
-    let shade = p.string("shade")?.unwrap_or_else(|| "bc".into());
-    if !matches!(shade.as_str(), "bc" | "score" | "none") {
-        return Err(AppError::InvalidValue(format!(
-            "shade must be bc, score or none, got {shade:?}"
-        )));
-    }
-    let req = LayerRequest::parse(&rs.app, p)?;
-    let png = blocking(move || {
-        let graph = profile_graph(&rs.app, &req.profile)?;
-        let base = rs.base(&req.profile)?;
-        let zones = &rs.app.city().zones;
-        let mut hazard = hazard_layer_for(zones, &req.params);
-        let mut sub_info = None;
-        if shade != "none" {
-            let square = SquareBox::from_bbox(req.bbox);
-            let (sub, _) = rs.app.bc_cache().get(&graph, square, BcMode::Exact);
-            let scores = score_edges(&graph, &sub, zones, &req.params, None);
-            let values = sub.net.edges.iter().enumerate().map(|(i, &e)| {
-                let v = if shade == "bc" {
-                    scores.bc[i]
-                } else {
-                    scores.score(i)
-                };
-                (graph.edge(e).geometry.clone(), v)
-            });
-            let max = if shade == "bc" {
-                Some(req.params.bc_max)
-            } else {
-                None
-            };
-            let label = if shade == "bc" { "BC" } else { "edge score" };
-            hazard = hazard.with_edge_values(EdgeValues::new(values, max).with_label(label));
-            sub_info = Some((sub.net.node_count(), sub.net.edge_count()));
-        }
-        let mut opts = opts;
-        if opts.title.as_deref() == Some("") {
-            opts.title = Some(format!(
-                "{}: hazard layer ({})",
-                rs.app.city().name,
-                req.profile
-            ));
-        }
-        let mut fig = Figure::new(req.bbox, opts);
-        fig.draw_base(&base);
-        fig.draw_hazard(&hazard);
-        if let Some((n, m)) = sub_info {
-            fig.note(format!(
-                "shading: {}; sub-network {n} nodes, {m} edges",
-                if shade == "bc" {
-                    "BC, scaled to [0, bc_max]"
-                } else {
-                    "HAZ+PA+BC+IC"
-                }
-            ));
-        }
-        Ok(fig.png())
-    })
-    .await?;
+    let (req, shade, opts) = parse_hazard_map(&rs, q.as_deref())?;
+    let png = blocking(move || hazard_map_png(&rs, &req, shade, opts)).await?;
     Ok(png_response(&png, &headers))
 }
 
@@ -141,64 +171,79 @@ fn path_coords(graph: &StreetGraph, path: &RoutePath) -> Vec<LonLat> {
     out
 }
 
+/// Reads a route-figure request: the `/route` parameters plus `width`, `height`, `title`.
+pub fn parse_route_figure(
+    rs: &RenderState,
+    query: Option<&str>,
+) -> Result<(RouteRequest, FigureOptions)> {
+    let mut p = Params::from_query(query)?;
+    let opts = figure_options(&mut p, String::new())?;
+    let req = RouteRequest::parse(&rs.app, p)?;
+    Ok((req, opts))
+}
+
+/// Draws the route comparison (CPU-bound: routes, with betweenness unless cached).
+pub fn route_figure_png(
+    rs: &RenderState,
+    req: &RouteRequest,
+    opts: FigureOptions,
+) -> Result<Vec<u8>> {
+    let (o, _stop, graph) = run(&rs.app, req)?;
+    let base = rs.base(&req.profile)?;
+    let zones = req
+        .zones
+        .clone()
+        .unwrap_or_else(|| std::sync::Arc::clone(&rs.app.city().zones));
+    let hazard = hazard_layer_for(&zones, &req.params);
+    let social = path_coords(&graph, &o.social);
+    let shortest = path_coords(&graph, &o.shortest);
+    let (sx, tx) = (&o.social_exposure, &o.shortest_exposure);
+    let bands = |b: [f64; 3]| format!("{:.0} / {:.0} / {:.0} m", b[0], b[1], b[2]);
+    let share = |m: f64, l: f64| if l > 0.0 { 100.0 * m / l } else { 0.0 };
+    let notes = vec![
+        format!("increment: {:+.1} %", o.increment_pct),
+        format!("in zone bands (0-100 / -200 / -300 m):"),
+        format!("  social {}", bands(sx.band_m)),
+        format!("  shortest {}", bands(tx.band_m)),
+        format!(
+            "intersections passed: social {}, shortest {}",
+            sx.intersections_passed, tx.intersections_passed
+        ),
+        format!(
+            "main roads: social {:.0} %, shortest {:.0} %",
+            share(sx.main_road_m, o.social.length_m),
+            share(tx.main_road_m, o.shortest.length_m)
+        ),
+    ];
+    let mut opts = opts;
+    if opts.title.as_deref() == Some("") {
+        opts.title = Some(format!(
+            "{}: social vs shortest route ({})",
+            rs.app.city().name,
+            req.profile
+        ));
+    }
+    Ok(route_comparison(
+        &base,
+        Some(&hazard),
+        &RouteComparison {
+            social: &social,
+            shortest: &shortest,
+            social_label: format!("social route, {:.0} m", o.social.length_m),
+            shortest_label: format!("shortest route, {:.0} m", o.shortest.length_m),
+            notes,
+        },
+        opts,
+    ))
+}
+
 /// `GET /route.png?from=LAT,LON&to=LAT,LON&profile=type1[&preset=..]`
 pub async fn route_png(
     State(rs): State<RenderState>,
     RawQuery(q): RawQuery,
     headers: HeaderMap,
 ) -> Result<Response> {
-    let mut p = Params::from_query(q.as_deref())?;
-    let opts = figure_options(&mut p, String::new())?;
-    let req = RouteRequest::parse(&rs.app, p)?;
-    let png = blocking(move || {
-        let (o, _stop, graph) = run(&rs.app, &req)?;
-        let base = rs.base(&req.profile)?;
-        let zones = req
-            .zones
-            .clone()
-            .unwrap_or_else(|| std::sync::Arc::clone(&rs.app.city().zones));
-        let hazard = hazard_layer_for(&zones, &req.params);
-        let social = path_coords(&graph, &o.social);
-        let shortest = path_coords(&graph, &o.shortest);
-        let (sx, tx) = (&o.social_exposure, &o.shortest_exposure);
-        let bands = |b: [f64; 3]| format!("{:.0} / {:.0} / {:.0} m", b[0], b[1], b[2]);
-        let share = |m: f64, l: f64| if l > 0.0 { 100.0 * m / l } else { 0.0 };
-        let notes = vec![
-            format!("increment: {:+.1} %", o.increment_pct),
-            format!("in zone bands (0-100 / -200 / -300 m):"),
-            format!("  social {}", bands(sx.band_m)),
-            format!("  shortest {}", bands(tx.band_m)),
-            format!(
-                "intersections passed: social {}, shortest {}",
-                sx.intersections_passed, tx.intersections_passed
-            ),
-            format!(
-                "main roads: social {:.0} %, shortest {:.0} %",
-                share(sx.main_road_m, o.social.length_m),
-                share(tx.main_road_m, o.shortest.length_m)
-            ),
-        ];
-        let mut opts = opts;
-        if opts.title.as_deref() == Some("") {
-            opts.title = Some(format!(
-                "{}: social vs shortest route ({})",
-                rs.app.city().name,
-                req.profile
-            ));
-        }
-        Ok(route_comparison(
-            &base,
-            Some(&hazard),
-            &RouteComparison {
-                social: &social,
-                shortest: &shortest,
-                social_label: format!("social route, {:.0} m", o.social.length_m),
-                shortest_label: format!("shortest route, {:.0} m", o.shortest.length_m),
-                notes,
-            },
-            opts,
-        ))
-    })
-    .await?;
+    let (req, opts) = parse_route_figure(&rs, q.as_deref())?;
+    let png = blocking(move || route_figure_png(&rs, &req, opts)).await?;
     Ok(png_response(&png, &headers))
 }
