@@ -39,9 +39,12 @@
 //! * If all lengths are positive and not negligible against the total length
 //!   (the normal case for streets), the order in which equal distances are
 //!   settled cannot change the result, and the search uses a bucket queue
-//!   with buckets slightly narrower than the shortest edge (so a bucket's
-//!   nodes are final when it is reached; branch-free relaxation) or, when
-//!   lengths span more than about 32,000 shortest edges, a radix heap.
+//!   with an occupancy bitmap and branch-free relaxation. Buckets are
+//!   slightly narrower than the shortest edge, so a bucket's nodes are final
+//!   when it is reached, unless that needs more than 4,096 buckets; then
+//!   buckets are 1/4,093 of the longest edge and the few shorter ("light")
+//!   arcs are ordered by a small heap within the current bucket. A radix
+//!   heap is the fallback for extreme length ranges.
 //! * Otherwise (zero-length edges) the search reproduces NetworkX's heap
 //!   discipline exactly — a binary heap of `(dist, push counter)` with lazy
 //!   deletion, arcs in NetworkX's adjacency order, and NetworkX's handling
@@ -275,14 +278,18 @@ enum Strategy {
     Exact,
     /// Positive lengths, monotone radix heap.
     Radix,
-    /// Positive lengths, bucket queue (Dial) with bucket width just below the
-    /// minimum arc length, so that a bucket's nodes are final when it is
-    /// reached: `bucket(d) = round(d * inv)`, `mask + 1` cyclic buckets.
-    Buckets { inv: f64, mask: usize },
+    /// Positive lengths, bucket queue (Dial): `bucket(d) = round(d * inv)`,
+    /// `mask + 1` cyclic buckets. Without `light` arcs the bucket width is a
+    /// hair below the minimum length, so a bucket's nodes are final when it
+    /// is reached and are taken in any order. With `light` arcs (shorter
+    /// than a bucket) the current bucket is ordered by a small binary heap
+    /// that also takes the pushes landing in it.
+    Buckets { inv: f64, mask: usize, light: bool },
 }
 
-/// Largest bucket count for [`Strategy::Buckets`].
-const MAX_BUCKETS: usize = 1 << 15;
+/// Bucket count above which [`Strategy::Buckets`] uses wider buckets with
+/// light arcs rather than more buckets.
+const MAX_BUCKETS: usize = 1 << 12;
 
 impl PairGraph {
     fn strategy(&self) -> Strategy {
@@ -293,28 +300,32 @@ impl PairGraph {
             return Strategy::Radix;
         }
         // Bucket width a hair below the minimum length, so that with rounding
-        // every relaxation from bucket `b` lands in a bucket `> b`.
-        let inv = (1.0 + 1e-6) / self.min_len;
-        let span = (self.max_len * inv).ceil() + 2.0;
-        if span > MAX_BUCKETS as f64 {
-            return Strategy::Radix;
+        // every relaxation from bucket `b` lands in a bucket `> b`; if that
+        // needs too many buckets, wider buckets and light arcs.
+        let mut inv = (1.0 + 1e-6) / self.min_len;
+        let mut light = false;
+        if (self.max_len * inv).ceil() + 3.0 > MAX_BUCKETS as f64 {
+            inv = (MAX_BUCKETS - 3) as f64 / self.max_len;
+            light = true;
         }
+        let span = (self.max_len * inv).ceil() + 3.0;
         // Empty buckets are skipped 64 at a time through the occupancy
         // bitmap; the queue pays off while the number of bitmap words a search
-        // sweeps stays within a few times the node count. Estimate the sweep
-        // from the farthest distance seen from a few nodes.
+        // sweeps (about a cycle each) stays within some 16 per node. Estimate
+        // the sweep from the farthest distance seen from a few nodes.
         let probes = [0, self.n / 3, 2 * self.n / 3, self.n - 1];
         let far = probes
             .iter()
             .map(|&s| self.max_distance_from(s as u32))
             .fold(0.0, f64::max);
         let total: f64 = self.fwd.iter().map(|a| a.len).sum();
-        if 2.0 * far * inv / 64.0 > 4.0 * self.n as f64 || total * inv >= (1u64 << 50) as f64 {
+        if far * inv / 64.0 > 16.0 * self.n as f64 || total * inv >= (1u64 << 50) as f64 {
             return Strategy::Radix;
         }
         Strategy::Buckets {
             inv,
             mask: (span as usize).next_power_of_two() - 1,
+            light,
         }
     }
 
@@ -390,6 +401,10 @@ struct Scratch {
     order: Vec<u32>,
     radix: RadixHeap,
     slots: Vec<Vec<(u64, u32)>>,
+    /// Empty vector swapped in for the bucket being processed.
+    spare: Vec<(u64, u32)>,
+    /// Order within the current bucket when there are light arcs.
+    local: BinaryHeap<Reverse<(u64, u32)>>,
     /// One bit per bucket: set iff the bucket is non-empty.
     occupied: Vec<u64>,
     // Exact path only.
@@ -411,6 +426,8 @@ impl Scratch {
             order: Vec::with_capacity(n),
             radix: RadixHeap::new(),
             slots,
+            spare: Vec::new(),
+            local: BinaryHeap::new(),
             occupied,
             seen: vec![Seen::Unseen; extra],
             first_pred: vec![0; extra],
@@ -435,8 +452,8 @@ impl Scratch {
                 self.search_radix(g, s);
                 self.accumulate_fast(g, pair_acc, node_acc);
             }
-            Strategy::Buckets { inv, mask } => {
-                self.search_buckets(g, s, inv, mask);
+            Strategy::Buckets { inv, mask, light } => {
+                self.search_buckets(g, s, inv, mask, light);
                 self.accumulate_fast(g, pair_acc, node_acc);
             }
         }
@@ -483,11 +500,13 @@ impl Scratch {
 
     /// Same as [`search_radix`](Self::search_radix) with a bucket queue whose
     /// buckets are final when reached; the relaxation is branch-free.
-    fn search_buckets(&mut self, g: &PairGraph, s: u32, inv: f64, mask: usize) {
+    fn search_buckets(&mut self, g: &PairGraph, s: u32, inv: f64, mask: usize, light: bool) {
         let Self {
             st,
             order,
             slots,
+            spare,
+            local,
             occupied,
             ..
         } = self;
@@ -511,9 +530,30 @@ impl Scratch {
             };
             cur += idx.wrapping_sub(start) & mask;
             occupied[idx >> 6] &= !(1u64 << (idx & 63));
-            let bucket = std::mem::take(&mut slots[idx]);
+            // The bucket's entries; pushes into this same bucket (light arcs
+            // only) collect in the spare vector put in its place.
+            let mut bucket = std::mem::replace(&mut slots[idx], std::mem::take(spare));
             live -= bucket.len();
-            for &(key, v) in &bucket {
+            if light {
+                local.clear();
+                local.extend(bucket.iter().map(|&e| Reverse(e)));
+            }
+            let mut next = 0;
+            loop {
+                let (key, v) = if light {
+                    match local.pop() {
+                        Some(Reverse(e)) => e,
+                        None => break,
+                    }
+                } else {
+                    match bucket.get(next) {
+                        Some(&e) => {
+                            next += 1;
+                            e
+                        }
+                        None => break,
+                    }
+                };
                 let sv = st[v as usize];
                 if key != sv.dist.to_bits() {
                     continue; // stale entry
@@ -534,10 +574,14 @@ impl Scratch {
                     occupied[b >> 6] |= u64::from(improved) << (b & 63);
                     live += usize::from(improved);
                 }
+                if light && !slots[idx].is_empty() {
+                    live -= slots[idx].len();
+                    local.extend(slots[idx].drain(..).map(Reverse));
+                    occupied[idx >> 6] &= !(1u64 << (idx & 63));
+                }
             }
-            let mut bucket = bucket;
             bucket.clear();
-            slots[idx] = bucket;
+            *spare = std::mem::replace(&mut slots[idx], bucket);
             cur += 1;
         }
     }
@@ -747,6 +791,10 @@ pub(crate) enum Force {
     Exact,
     #[cfg(test)]
     Radix,
+    /// Bucket queue with wide buckets (a third of the longest arc), so that
+    /// most arcs are light.
+    #[cfg(test)]
+    Light,
 }
 
 pub(crate) fn betweenness_with(g: &Csr, force: Force) -> Betweenness {
@@ -760,6 +808,14 @@ pub(crate) fn betweenness_with(g: &Csr, force: Force) -> Betweenness {
         Force::Radix if pg.fast => Strategy::Radix,
         #[cfg(test)]
         Force::Radix => Strategy::Exact,
+        #[cfg(test)]
+        Force::Light if pg.fast && !pg.fwd.is_empty() => Strategy::Buckets {
+            inv: 3.0 / pg.max_len,
+            mask: 7,
+            light: true,
+        },
+        #[cfg(test)]
+        Force::Light => Strategy::Exact,
     };
     let raw = raw_sums(&pg, &sources, strategy);
     finish(&pg, raw, None)
@@ -916,7 +972,8 @@ mod tests {
         let a = betweenness_with(&g, Force::Auto);
         let b = betweenness_with(&g, Force::Exact);
         let c = betweenness_with(&g, Force::Radix);
-        for other in [&b, &c] {
+        let d = betweenness_with(&g, Force::Light);
+        for other in [&b, &c, &d] {
             for (x, y) in a
                 .edges
                 .iter()
@@ -960,7 +1017,11 @@ mod tests {
                 .collect();
             let g = Csr::from_edges(n, &edges).unwrap();
             let a = betweenness_with(&g, Force::Auto);
-            for other in [betweenness_with(&g, Force::Exact), betweenness_with(&g, Force::Radix)] {
+            for other in [
+                betweenness_with(&g, Force::Exact),
+                betweenness_with(&g, Force::Radix),
+                betweenness_with(&g, Force::Light),
+            ] {
                 for (x, y) in a.edges.iter().zip(&other.edges).chain(a.nodes.iter().zip(&other.nodes)) {
                     proptest::prop_assert!((x - y).abs() <= 1e-12 + 1e-9 * y.abs(), "{} vs {}", x, y);
                 }
@@ -969,13 +1030,16 @@ mod tests {
     }
 
     #[test]
-    fn wide_length_range_falls_back_to_the_radix_heap() {
-        // 1 mm next to ~200 m would need too many buckets.
-        let mut tg = crate::testgraph::street_grid(&crate::testgraph::GridParams::small(), 8);
+    fn wide_length_range_uses_light_arcs() {
+        // 1 mm next to ~200 m would need too many buckets of 1 mm.
+        let mut tg = crate::testgraph::street_grid(&crate::testgraph::GridParams::sized(30, 30), 8);
         tg.edges[3].2 = 0.001;
         let g = Csr::from_edges(tg.n, &tg.edges).unwrap();
         let pg = PairGraph::new(&g);
-        assert_eq!(pg.strategy(), Strategy::Radix);
+        assert!(matches!(
+            pg.strategy(),
+            Strategy::Buckets { light: true, .. }
+        ));
         let a = betweenness_with(&g, Force::Auto);
         let b = betweenness_with(&g, Force::Exact);
         for (x, y) in a.edges.iter().zip(&b.edges) {
