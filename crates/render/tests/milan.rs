@@ -63,8 +63,17 @@ fn a_tile_over_the_duomo_has_roads() {
             share > 0.03,
             "z{z}: only {share:.3} of the pixels are roads"
         );
-        // White road fill and the grey casing are both there.
-        assert!(count(&png, |r, g, b, a| a > 200 && r > 240 && g > 240 && b > 240) > 50);
+        let white = count(&png, |r, g, b, a| a > 200 && r > 240 && g > 240 && b > 240);
+        let grey = count(&png, |r, g, b, a| {
+            a > 200 && (140..200).contains(&r) && r.abs_diff(g) < 20 && r.abs_diff(b) < 30
+        });
+        if z >= 15 {
+            // White fills inside grey casings.
+            assert!(white > 50 && grey > 50, "z{z}: {white} white, {grey} grey");
+        } else {
+            // No casings at low zoom: the streets are drawn in the outline grey.
+            assert!(white == 0 && grey > 200, "z{z}: {white} white, {grey} grey");
+        }
     }
 }
 
