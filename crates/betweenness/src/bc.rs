@@ -41,8 +41,8 @@
 //!   settled cannot change the result, and the search uses a bucket queue
 //!   with an occupancy bitmap and branch-free relaxation. Buckets are
 //!   slightly narrower than the shortest edge, so a bucket's nodes are final
-//!   when it is reached, unless that needs more than 4,096 buckets; then
-//!   buckets are 1/4,093 of the longest edge and the few shorter ("light")
+//!   when it is reached, unless that needs more than 8,192 buckets; then
+//!   buckets are 1/8,189 of the longest edge and the few shorter ("light")
 //!   arcs are ordered by a small heap within the current bucket. A radix
 //!   heap is the fallback for extreme length ranges.
 //! * Otherwise (zero-length edges) the search reproduces NetworkX's heap
@@ -289,7 +289,7 @@ enum Strategy {
 
 /// Bucket count above which [`Strategy::Buckets`] uses wider buckets with
 /// light arcs rather than more buckets.
-const MAX_BUCKETS: usize = 1 << 12;
+const MAX_BUCKETS: usize = 1 << 13;
 
 impl PairGraph {
     fn strategy(&self) -> Strategy {
@@ -534,25 +534,22 @@ impl Scratch {
             // only) collect in the spare vector put in its place.
             let mut bucket = std::mem::replace(&mut slots[idx], std::mem::take(spare));
             live -= bucket.len();
-            if light {
-                local.clear();
+            // Entries are taken straight from the bucket when their order
+            // does not matter (no light arcs, or a single entry); otherwise,
+            // and for entries pushed into this bucket meanwhile, by the heap.
+            let direct = !light || bucket.len() == 1;
+            if !direct {
                 local.extend(bucket.iter().map(|&e| Reverse(e)));
             }
             let mut next = 0;
             loop {
-                let (key, v) = if light {
-                    match local.pop() {
-                        Some(Reverse(e)) => e,
-                        None => break,
-                    }
+                let (key, v) = if let Some(Reverse(e)) = local.pop() {
+                    e
+                } else if direct && next < bucket.len() {
+                    next += 1;
+                    bucket[next - 1]
                 } else {
-                    match bucket.get(next) {
-                        Some(&e) => {
-                            next += 1;
-                            e
-                        }
-                        None => break,
-                    }
+                    break;
                 };
                 let sv = st[v as usize];
                 if key != sv.dist.to_bits() {
