@@ -76,9 +76,15 @@ rm -f /tmp/shyway-smoke-route.$$
 # Memory of the service (for the Kubernetes requests): resident now and peak.
 pm exec "$NAME" bash -c 'for f in /proc/[0-9]*/status; do grep -q "^Name:.*shyway" "$f" && grep -E "^Vm(RSS|HWM)" "$f"; done' | tr -s ' \t' ' ' | paste -sd' ' | sed 's/^/shyway memory: /'
 
-# /metrics once it exists.
-code=$(curl -s -o /dev/null -w '%{http_code}' "$base/metrics" || true)
-echo "/metrics: $code"
+# /metrics and /openapi.json once they exist.
+for path in /metrics /openapi.json; do
+  code=$(curl -s -o /dev/null -w '%{http_code}' "$base$path" || true)
+  case "$code" in
+    200) echo "$path: 200";;
+    404) echo "$path: not in this build yet (404)";;
+    *) echo "FAIL: $path answered $code" >&2; exit 1;;
+  esac
+done
 
 # SIGTERM: the service drains and exits 0 well before podman's SIGKILL.
 t0=$(now_ms)
