@@ -26,6 +26,8 @@ RUN groupadd --gid 10001 shyway \
 # so that SHYWAY_CONFIG=/app/config/delhi.toml works too.
 COPY --from=builder /out/shyway /usr/local/bin/shyway
 COPY --chown=root:root config/ /app/config/
+# The browser map, served at / (found relative to the working directory).
+COPY --chown=root:root static/ /app/static/
 WORKDIR /app
 USER 10001:10001
 ENV SHYWAY_LISTEN=0.0.0.0:8080 \

@@ -42,8 +42,10 @@ pub fn router(state: AppState) -> Router {
         // sheds load (a liveness probe must not restart a replica for being busy).
         .route("/health", get(routes::health::health))
         .route("/metrics", get(crate::metrics::render))
+        .route("/openapi.json", get(crate::openapi::openapi_json))
         // Inside compression, so the tag is the body's, whatever the encoding.
         .layer(axum::middleware::from_fn(crate::middleware::etag))
+        .layer(axum::middleware::from_fn(crate::middleware::json_errors))
         .layer(CompressionLayer::new())
         .layer(tower::util::option_layer(crate::middleware::cors(
             &state.config().cors_origins,

@@ -31,6 +31,8 @@ pub enum Command {
     /// Run a shared-space simulation (a preset or a scenario file) and print its metrics, or
     /// sweep the Table 3 situations (`--sweep`).
     Simulate(Box<crate::sim_cli::SimulateArgs>),
+    /// Write figures (hazard map, route comparison) or tile pyramids as PNG files.
+    Render(Box<crate::render_cli::RenderArgs>),
 }
 
 /// Where the data comes from.
@@ -93,6 +95,7 @@ pub fn run() -> ExitCode {
         Command::Import(args) => import(args),
         Command::Evaluate(args) => crate::evaluate_cli::run(*args),
         Command::Simulate(args) => crate::sim_cli::run(*args),
+        Command::Render(args) => crate::render_cli::run(*args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

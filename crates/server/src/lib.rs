@@ -13,6 +13,8 @@ pub mod error;
 pub mod evaluate_cli;
 pub mod metrics;
 pub mod middleware;
+pub mod openapi;
+pub mod render_cli;
 pub mod routes;
 pub mod serve;
 pub mod sim_cli;

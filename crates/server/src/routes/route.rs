@@ -172,6 +172,12 @@ pub fn run(
     match req.battery_range_m {
         None => {
             let outcome = shyway_core::route(&graph, state.bc_cache(), &q).map_err(route_error)?;
+            if outcome.bc_cached {
+                crate::metrics::cache_hit("betweenness");
+            } else {
+                crate::metrics::cache_miss("betweenness");
+                crate::metrics::bc_computed(outcome.timings.bc_ms);
+            }
             Ok((outcome, None, graph))
         }
         Some(range) => {
