@@ -22,14 +22,14 @@
 //!
 //! Every edge and node value agrees with NetworkX 3.6.1 and networkit 11.3
 //! to a relative 2.2e-16 (one rounding) on the test graphs of
-//! `tests/reference_crosscheck.rs` and on a real 5 km box of Milan (4,836
-//! nodes, 10,144 edges). On the 60 x 60 test grid (3,600 nodes, 7,807 edges,
-//! the size of a Milan test box) exact edge and node betweenness takes about
-//! 0.13 s on 2 cores (0.27 CPU-seconds), 5-6x less than networkit; the Milan
-//! box takes about 1.1 CPU-seconds, 4.4x less than networkit and ~400x less
-//! than NetworkX. Run `cargo run -p shyway-betweenness --release --example
-//! bench_vs_reference` to reproduce; `tests/reference/bc/README.md` has the
-//! table.
+//! `tests/reference_crosscheck.rs` (including a real 1.2 km box of Milan)
+//! and on real 5 km boxes of Milan. On the 60 x 60 test grid (3,600 nodes,
+//! 7,807 edges, the size of a Milan test box) exact edge and node
+//! betweenness takes 0.14 s on 2 cores (0.27 CPU-seconds), 4.5-5x less than
+//! networkit; on real 5 km boxes of Milan (3,200-4,800 nodes) 0.25-0.64 s,
+//! 3-5x less than networkit and some 400x less than NetworkX. Run
+//! `cargo run -p shyway-betweenness --release --example bench_vs_reference`
+//! to reproduce; `tests/reference/bc/README.md` has the full table.
 //!
 //! ```
 //! use shyway_betweenness::{Csr, edge_betweenness, dijkstra};
