@@ -1,28 +1,18 @@
 //! `/route` and `/hazard-layer` in process, on the embedded Milan with its zones.
 
+mod common;
+
 use axum::body::Body;
 use axum::http::{Request, StatusCode, header};
-use http_body_util::BodyExt;
 use serde_json::{Value, json};
-use shyway_server::config::{Config, Overrides};
-use shyway_server::{AppState, city, router};
-use std::sync::OnceLock;
-use tower::ServiceExt;
+use shyway_server::{AppState, router};
 
 fn state() -> AppState {
-    static STATE: OnceLock<AppState> = OnceLock::new();
-    STATE
-        .get_or_init(|| {
-            let config = Config::resolve(&Overrides::default()).unwrap();
-            AppState::new(city::load(&config).unwrap(), config)
-        })
-        .clone()
+    common::milan()
 }
 
 async fn send(req: Request<Body>) -> (StatusCode, Value) {
-    let resp = router(state()).oneshot(req).await.unwrap();
-    let status = resp.status();
-    let bytes = resp.into_body().collect().await.unwrap().to_bytes();
+    let (status, _, bytes) = common::call(router(state()), req).await;
     let body = serde_json::from_slice(&bytes)
         .unwrap_or_else(|_| json!({"raw": String::from_utf8_lossy(&bytes)}));
     (status, body)

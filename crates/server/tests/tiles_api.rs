@@ -1,22 +1,14 @@
 //! Tiles, figures and the page, in process, on the embedded Milan.
 
+mod common;
+
 use axum::body::Body;
 use axum::http::{Request, StatusCode, header};
-use http_body_util::BodyExt;
 use serde_json::Value;
-use shyway_server::config::{Config, Overrides};
-use shyway_server::{AppState, city, router};
-use std::sync::OnceLock;
-use tower::ServiceExt;
+use shyway_server::{AppState, router};
 
 fn state() -> AppState {
-    static STATE: OnceLock<AppState> = OnceLock::new();
-    STATE
-        .get_or_init(|| {
-            let config = Config::resolve(&Overrides::default()).unwrap();
-            AppState::new(city::load(&config).unwrap(), config)
-        })
-        .clone()
+    common::milan()
 }
 
 struct Answer {
@@ -36,16 +28,7 @@ async fn get_with(app: axum::Router, uri: &str, inm: Option<&str>) -> Answer {
     if let Some(tag) = inm {
         req = req.header(header::IF_NONE_MATCH, tag);
     }
-    let resp = app.oneshot(req.body(Body::empty()).unwrap()).await.unwrap();
-    let status = resp.status();
-    let headers = resp.headers().clone();
-    let body = resp
-        .into_body()
-        .collect()
-        .await
-        .unwrap()
-        .to_bytes()
-        .to_vec();
+    let (status, headers, body) = common::call(app, req.body(Body::empty()).unwrap()).await;
     Answer {
         status,
         headers,
