@@ -1,14 +1,14 @@
 //! The layers around every route, on the real router in process: `/metrics`, CORS,
 //! compression, `ETag` / `Cache-Control`, and the bad-`cors_origins` config error.
 
+mod common;
+
 use axum::body::Body;
 use axum::http::{HeaderMap, Request, StatusCode, header};
-use http_body_util::BodyExt;
 use shyway_server::config::{Config, Overrides};
 use shyway_server::{AppState, city, router};
 use std::path::PathBuf;
 use std::sync::OnceLock;
-use tower::ServiceExt;
 
 fn repo(path: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -37,17 +37,7 @@ fn state() -> AppState {
 }
 
 async fn send(state: AppState, req: Request<Body>) -> (StatusCode, HeaderMap, Vec<u8>) {
-    let resp = router(state).oneshot(req).await.expect("infallible");
-    let status = resp.status();
-    let headers = resp.headers().clone();
-    let body = resp
-        .into_body()
-        .collect()
-        .await
-        .unwrap()
-        .to_bytes()
-        .to_vec();
-    (status, headers, body)
+    common::call(router(state), req).await
 }
 
 fn get(uri: &str) -> Request<Body> {
