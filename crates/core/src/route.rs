@@ -1,7 +1,7 @@
 //! Socially acceptable routing: equation (2)/(3) edge weights on the query's sub-network,
 //! searched with A*, next to the plain shortest route.
 
-use crate::geometry::{LonLat, haversine_m};
+use crate::geometry::{LocalFrame, LonLat, haversine_m};
 use crate::graph::StreetGraph;
 use crate::hazard::{HazardParams, ProjectedZones};
 use crate::ids::{EdgeIx, NodeIx};
@@ -315,8 +315,6 @@ pub fn score_edges(
     }
     s
 }
-
-use crate::geometry::LocalFrame;
 
 /// A path through the graph.
 #[derive(Debug, Clone, PartialEq, Serialize)]
