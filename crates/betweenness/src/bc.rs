@@ -29,6 +29,10 @@
 //! # How
 //!
 //! Brandes' algorithm from every source, in parallel over sources (rayon),
+//! except that a node with a single out-neighbour gets no search of its own:
+//! its dependencies follow from its neighbour's search with other target
+//! weights ([`crate::fold`]; a quarter of the nodes of a street network,
+//! about 1.3x less work). Sampled sources each get their own search.
 //! with per-thread buffers that are reused, so nothing is allocated per
 //! source. Nodes are renumbered internally in breadth-first order for cache
 //! locality. Predecessors are not stored: the accumulation re-scans each
@@ -61,6 +65,7 @@ use std::collections::BinaryHeap;
 use rayon::prelude::*;
 
 use crate::csr::Csr;
+use crate::fold::Folding;
 use crate::heap::RadixHeap;
 use crate::rng::SplitMix64;
 
@@ -162,6 +167,10 @@ struct PairGraph {
     /// Smallest and largest arc length (fast path bucket queue).
     min_len: f64,
     max_len: f64,
+    /// Two distances closer than this may compare differently once shifted
+    /// by a chain length (see [`Scratch::run_group`]): far above the rounding
+    /// error of any sum of arc lengths, far below real length differences.
+    tie_tol: f64,
 }
 
 impl PairGraph {
@@ -255,7 +264,21 @@ impl PairGraph {
             fast,
             min_len: min,
             max_len,
+            tie_tol: total * 1e-11,
         }
+    }
+
+    /// Fold groups of the nodes with a single out-neighbour (see
+    /// [`crate::fold`]).
+    fn folding(&self) -> Folding {
+        Folding::new(self.n, |v| match self.fwd_arcs(v) {
+            [only] => {
+                let range = self.rev_range(only.node);
+                let at = self.rev[range.clone()].iter().position(|a| a.node == v)?;
+                Some((only.node, (range.start + at) as u32))
+            }
+            _ => None,
+        })
     }
 
     #[inline]
@@ -407,6 +430,13 @@ struct Scratch {
     local: BinaryHeap<Reverse<(u64, u32)>>,
     /// One bit per bucket: set iff the bucket is non-empty.
     occupied: Vec<u64>,
+    /// Per member of a fold group: targets, subtree sum, unreached ancestors.
+    fold_tmp: Vec<(f64, f64, f64)>,
+    /// Set by the fast searches when two candidate distances of a node came
+    /// within `tie_tol` of each other (a tie or near-tie); `tie_tol < 0`
+    /// turns the check off.
+    near_tie: bool,
+    tie_tol: f64,
     // Exact path only.
     seen: Vec<Seen>,
     first_pred: Vec<u32>,
@@ -429,6 +459,9 @@ impl Scratch {
             spare: Vec::new(),
             local: BinaryHeap::new(),
             occupied,
+            fold_tmp: Vec::new(),
+            near_tie: false,
+            tie_tol: -1.0,
             seen: vec![Seen::Unseen; extra],
             first_pred: vec![0; extra],
             exact_heap: BinaryHeap::with_capacity(extra),
@@ -448,15 +481,23 @@ impl Scratch {
                 self.search_exact(g, s);
                 self.accumulate_exact(g, s, pair_acc, node_acc);
             }
-            Strategy::Radix => {
-                self.search_radix(g, s);
-                self.accumulate_fast(g, pair_acc, node_acc);
-            }
-            Strategy::Buckets { inv, mask, light } => {
-                self.search_buckets(g, s, inv, mask, light);
-                self.accumulate_fast(g, pair_acc, node_acc);
+            Strategy::Radix | Strategy::Buckets { .. } => {
+                self.search_fast(g, strategy, s);
+                self.accumulate_fast(g, 1.0, pair_acc, node_acc);
             }
         }
+        self.reset();
+    }
+
+    /// The searches for positive lengths.
+    fn search_fast(&mut self, g: &PairGraph, strategy: Strategy, s: u32) {
+        match strategy {
+            Strategy::Buckets { inv, mask, light } => self.search_buckets(g, s, inv, mask, light),
+            _ => self.search_radix(g, s),
+        }
+    }
+
+    fn reset(&mut self) {
         for &w in &self.order {
             self.st[w as usize] = UNREACHED;
         }
@@ -468,12 +509,116 @@ impl Scratch {
         self.order.clear();
     }
 
+    /// Brandes from every member of fold group `gi` (see [`crate::fold`])
+    /// with one search from its root `r`; positive lengths only.
+    ///
+    /// A member `s` (other than `r`) reaches every target beyond `r` over its
+    /// chain `s -> .. -> r` and then `r`'s shortest paths, and reaches the
+    /// nodes of its chain over the chain. So on `r`'s shortest-path DAG a
+    /// target `t` is reached by all `G` members, less the `sub(t)` members
+    /// below `t` in `r`'s tree: the accumulation runs with target weight
+    /// `G - sub(t)` (`delta` starts at `-sub(t)`, the `1` becomes `G`). The
+    /// chain arcs and chain nodes then get, from each member below them, the
+    /// number of its targets beyond them, added in closed form.
+    fn run_group(
+        &mut self,
+        g: &PairGraph,
+        strategy: Strategy,
+        fold: &Folding,
+        gi: usize,
+        pair_acc: &mut [f64],
+        node_acc: &mut [f64],
+    ) {
+        let range = fold.range(gi);
+        let base = range.start;
+        let members = &fold.members[range];
+        let r = members[0];
+        for (k, &x) in members.iter().enumerate().skip(1) {
+            self.st[x as usize].delta = -f64::from(fold.sub[base + k]);
+        }
+        // Shifting all distances by a member's chain length changes their
+        // rounding, which can turn a tie into a non-tie or back; so a group
+        // whose root search meets any (near-)tie gets one search per member.
+        self.tie_tol = if members.len() > 1 { g.tie_tol } else { -1.0 };
+        self.near_tie = false;
+        self.search_fast(g, strategy, r);
+        self.tie_tol = -1.0;
+        if self.near_tie {
+            for &x in &members[1..] {
+                self.st[x as usize].delta = 0.0;
+            }
+            self.accumulate_fast(g, 1.0, pair_acc, node_acc);
+            self.reset();
+            for &x in &members[1..] {
+                self.st[x as usize] = UNREACHED;
+            }
+            for &x in &members[1..] {
+                self.run(g, strategy, x, pair_acc, node_acc);
+            }
+            return;
+        }
+        self.accumulate_fast(g, members.len() as f64, pair_acc, node_acc);
+        if members.len() > 1 {
+            let Self {
+                st,
+                order,
+                fold_tmp,
+                ..
+            } = &mut *self;
+            let reached_count = order.len() as f64;
+            let reached = |x: u32| st[x as usize].dist.is_finite();
+            // q[k]: number of targets of member k; sum[k]: sum over k's
+            // subtree of q - depth; above[k]: ancestors of k (root excluded)
+            // that the root does not reach.
+            let len = members.len();
+            fold_tmp.clear();
+            fold_tmp.resize(len, (0.0, 0.0, 0.0));
+            for k in 1..len {
+                let p = fold.parent[base + k] as usize;
+                let above = fold_tmp[p].2
+                    + if p != 0 && !reached(members[p]) {
+                        1.0
+                    } else {
+                        0.0
+                    };
+                let x = members[k];
+                let q = reached_count + above - if reached(x) { 1.0 } else { 0.0 };
+                fold_tmp[k] = (q, q - f64::from(fold.depth[base + k]), above);
+            }
+            for k in (1..len).rev() {
+                let (q, sum, _) = fold_tmp[k];
+                let x = members[k] as usize;
+                let sub = f64::from(fold.sub[base + k]);
+                // Paths from the members below x (x included) across x's arc.
+                let across = sum + sub * f64::from(fold.depth[base + k]);
+                pair_acc[fold.chain_pair[base + k] as usize] += across;
+                // x is inner to the same paths except its own; the `+ sub`
+                // undoes the `-sub(x)` start of delta, which the
+                // accumulation added for a reached x.
+                node_acc[x] += across - q + if reached(x as u32) { sub } else { 0.0 };
+                let p = fold.parent[base + k] as usize;
+                fold_tmp[p].1 += sum;
+            }
+            node_acc[r as usize] += fold_tmp[0].1;
+            for &x in &members[1..] {
+                self.st[x as usize] = UNREACHED;
+            }
+        }
+        self.reset();
+    }
+
     /// Dijkstra with path counting for positive lengths (see [`PairGraph::fast`]):
     /// the pop order among equal distances cannot change the result.
     fn search_radix(&mut self, g: &PairGraph, s: u32) {
         let Self {
-            st, order, radix, ..
+            st,
+            order,
+            radix,
+            near_tie,
+            tie_tol,
+            ..
         } = self;
+        let tie_tol = *tie_tol;
         radix.clear();
         st[s as usize].dist = 0.0;
         st[s as usize].sigma = 1.0;
@@ -487,6 +632,7 @@ impl Scratch {
             for a in g.fwd_arcs(v) {
                 let nd = sv.dist + a.len;
                 let w = &mut st[a.node as usize];
+                *near_tie |= (nd - w.dist).abs() <= tie_tol;
                 if nd < w.dist {
                     w.dist = nd;
                     w.sigma = sv.sigma;
@@ -508,8 +654,11 @@ impl Scratch {
             spare,
             local,
             occupied,
+            near_tie,
+            tie_tol,
             ..
         } = self;
+        let tie_tol = *tie_tol;
         st[s as usize].dist = 0.0;
         st[s as usize].sigma = 1.0;
         slots[0].push((0.0f64.to_bits(), s));
@@ -559,6 +708,7 @@ impl Scratch {
                 for a in g.fwd_arcs(v) {
                     let nd = sv.dist + a.len;
                     let w = &mut st[a.node as usize];
+                    *near_tie |= (nd - w.dist).abs() <= tie_tol;
                     let improved = nd < w.dist;
                     let counts = improved | (nd == w.dist);
                     // improved: sigma = sv; tie: sigma += sv; else unchanged.
@@ -665,12 +815,20 @@ impl Scratch {
     /// [`accumulate_exact`](Self::accumulate_exact) for positive lengths:
     /// the source `order[0]` has no predecessors, and the inner loop is
     /// branch-free (adding `0.0` for non-predecessors).
-    fn accumulate_fast(&mut self, g: &PairGraph, pair_acc: &mut [f64], node_acc: &mut [f64]) {
+    /// `weight` is the target weight (`1` for plain Brandes; see
+    /// [`run_group`](Self::run_group)).
+    fn accumulate_fast(
+        &mut self,
+        g: &PairGraph,
+        weight: f64,
+        pair_acc: &mut [f64],
+        node_acc: &mut [f64],
+    ) {
         let Self { st, order, .. } = self;
         for &w in order.iter().skip(1).rev() {
             let wi = w as usize;
             let sw = st[wi];
-            let coeff = (1.0 + sw.delta) / sw.sigma;
+            let coeff = (weight + sw.delta) / sw.sigma;
             let range = g.rev_range(w);
             for (arc, acc) in g.rev[range.clone()].iter().zip(&mut pair_acc[range]) {
                 let v = &mut st[arc.node as usize];
@@ -686,22 +844,57 @@ impl Scratch {
 /// Raw (unscaled) pair and node sums over `sources` (external ids); node
 /// sums are returned by external id.
 fn raw_sums(g: &PairGraph, sources: &[u32], strategy: Strategy) -> (Vec<f64>, Vec<f64>) {
+    sum_over(
+        g,
+        strategy,
+        sources.len(),
+        |scratch, i, pair_acc, node_acc| {
+            let s = g.to_int[sources[i] as usize];
+            scratch.run(g, strategy, s, pair_acc, node_acc);
+        },
+    )
+}
+
+/// [`raw_sums`] over all sources, one search per fold group (positive
+/// lengths only).
+fn raw_sums_folded(g: &PairGraph, fold: &Folding, strategy: Strategy) -> (Vec<f64>, Vec<f64>) {
+    sum_over(
+        g,
+        strategy,
+        fold.groups(),
+        |scratch, i, pair_acc, node_acc| {
+            scratch.run_group(g, strategy, fold, i, pair_acc, node_acc);
+        },
+    )
+}
+
+/// Runs `work(scratch, i, pair_acc, node_acc)` for `i in 0..items` in
+/// parallel and sums the accumulators in a fixed order.
+fn sum_over(
+    g: &PairGraph,
+    strategy: Strategy,
+    items: usize,
+    work: impl Fn(&mut Scratch, usize, &mut [f64], &mut [f64]) + Sync,
+) -> (Vec<f64>, Vec<f64>) {
     let pairs = g.rev.len();
     let n = g.n;
-    if sources.is_empty() {
+    if items == 0 {
         return (vec![0.0; pairs], vec![0.0; n]);
     }
-    let chunk = sources.len().div_ceil(CHUNKS);
-    let parts: Vec<(Vec<f64>, Vec<f64>)> = sources
-        .par_chunks(chunk)
+    let chunk = items.div_ceil(CHUNKS);
+    let chunks: Vec<std::ops::Range<usize>> = (0..items)
+        .step_by(chunk)
+        .map(|start| start..(start + chunk).min(items))
+        .collect();
+    let parts: Vec<(Vec<f64>, Vec<f64>)> = chunks
+        .into_par_iter()
         .map_init(
             || Scratch::new(n, strategy),
-            |scratch, chunk| {
+            |scratch, range| {
                 let mut pair_acc = vec![0.0; pairs];
                 let mut node_acc = vec![0.0; n];
-                for &s in chunk {
-                    let s = g.to_int[s as usize];
-                    scratch.run(g, strategy, s, &mut pair_acc, &mut node_acc);
+                for i in range {
+                    work(scratch, i, &mut pair_acc, &mut node_acc);
                 }
                 (pair_acc, node_acc)
             },
@@ -784,6 +977,8 @@ fn all_sources(n: usize) -> Vec<u32> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Force {
     Auto,
+    /// `Auto` with one search per source (no fold groups).
+    Unfolded,
     #[cfg(test)]
     Exact,
     #[cfg(test)]
@@ -798,7 +993,7 @@ pub(crate) fn betweenness_with(g: &Csr, force: Force) -> Betweenness {
     let pg = PairGraph::new(g);
     let sources = all_sources(pg.n);
     let strategy = match force {
-        Force::Auto => pg.strategy(),
+        Force::Auto | Force::Unfolded => pg.strategy(),
         #[cfg(test)]
         Force::Exact => Strategy::Exact,
         #[cfg(test)]
@@ -814,7 +1009,11 @@ pub(crate) fn betweenness_with(g: &Csr, force: Force) -> Betweenness {
         #[cfg(test)]
         Force::Light => Strategy::Exact,
     };
-    let raw = raw_sums(&pg, &sources, strategy);
+    let raw = if strategy == Strategy::Exact || force == Force::Unfolded {
+        raw_sums(&pg, &sources, strategy)
+    } else {
+        raw_sums_folded(&pg, &pg.folding(), strategy)
+    };
     finish(&pg, raw, None)
 }
 
@@ -997,24 +1196,32 @@ mod tests {
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
 
-        /// Bucket queue, radix heap and the NetworkX-order search agree on
-        /// random multigraphs with positive float lengths.
+        /// Bucket queue, radix heap, the NetworkX-order search and one search
+        /// per source (no fold groups) agree on random multigraphs with
+        /// positive float lengths.
         #[test]
         fn strategies_agree(
             n in 1usize..20,
-            raw in proptest::collection::vec((0usize..20, 0usize..20, 1u32..400, proptest::bool::ANY), 0..70),
+            raw in proptest::collection::vec((0usize..20, 0usize..20, 1u32..400, 0u8..3), 0..70),
         ) {
-            // Half of the lengths on a 0.5 m raster (ties), half arbitrary.
+            // Lengths on a 0.5 m raster (exact ties), on a 0.1 m raster
+            // (ties that rounding makes or breaks: 0.1 + 0.2 != 0.3), or
+            // arbitrary.
             let edges: Vec<(u32, u32, f64)> = raw
                 .iter()
-                .map(|&(u, v, l, tie)| {
-                    let len = if tie { f64::from(l / 20) * 0.5 + 0.5 } else { f64::from(l) * 0.731 };
+                .map(|&(u, v, l, kind)| {
+                    let len = match kind {
+                        0 => f64::from(l / 20) * 0.5 + 0.5,
+                        1 => f64::from(l / 40 + 1) * 0.1,
+                        _ => f64::from(l) * 0.731,
+                    };
                     ((u % n) as u32, (v % n) as u32, len)
                 })
                 .collect();
             let g = Csr::from_edges(n, &edges).unwrap();
             let a = betweenness_with(&g, Force::Auto);
             for other in [
+                betweenness_with(&g, Force::Unfolded),
                 betweenness_with(&g, Force::Exact),
                 betweenness_with(&g, Force::Radix),
                 betweenness_with(&g, Force::Light),
@@ -1023,6 +1230,36 @@ mod tests {
                     proptest::prop_assert!((x - y).abs() <= 1e-12 + 1e-9 * y.abs(), "{} vs {}", x, y);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn fold_groups_fall_back_where_rounding_decides_a_tie() {
+        // Node 0 leads only to 1, 3 only to 0: both fold into root 1. From 1,
+        // 1 -> 3 (0.3 m) beats 1 -> 2 -> 3 (0.1 + 0.2 = 0.30000000000000004);
+        // from 0 the sums start at 70 and the two routes tie exactly
+        // (70.1 + 0.2 == 70 + 0.3), so NetworkX splits 0's paths to 3.
+        let edges = [
+            (0, 1, 70.0),
+            (1, 0, 70.0),
+            (1, 2, 0.1),
+            (2, 3, 0.2),
+            (1, 3, 0.3),
+            (3, 0, 70.0),
+            (2, 1, 0.1),
+        ];
+        assert_eq!(70.0 + 0.1 + 0.2, 70.0 + 0.3);
+        assert_ne!(0.1 + 0.2, 0.3);
+        let g = Csr::from_edges(4, &edges).unwrap();
+        let folded = betweenness_with(&g, Force::Auto);
+        let plain = betweenness_with(&g, Force::Unfolded);
+        for (x, y) in folded
+            .edges
+            .iter()
+            .zip(&plain.edges)
+            .chain(folded.nodes.iter().zip(&plain.nodes))
+        {
+            assert!((x - y).abs() <= 1e-12 + 1e-9 * y.abs(), "{x} vs {y}");
         }
     }
 

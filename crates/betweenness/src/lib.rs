@@ -49,6 +49,7 @@
 
 pub mod bc;
 mod csr;
+mod fold;
 mod heap;
 mod path;
 mod rng;
