@@ -98,6 +98,22 @@ pub struct SubnetBc {
     pub compute_ms: f64,
     /// How it was computed.
     pub mode: BcMode,
+    /// Zone distances of the edges for the zone sets used lately (by
+    /// [`Zones::fingerprint`]), most recent first; they do not depend on the
+    /// query's parameters, so a warm query only maps them to scores.
+    zone_distances: Mutex<Vec<(u64, Arc<EdgeZoneDistances>)>>,
+}
+
+/// Zone sets whose edge distances a [`SubnetBc`] keeps (the city's, and a what-if set).
+const ZONE_SETS_KEPT: usize = 2;
+
+/// Distances from every edge of a sub-network to the nearest zones, by local edge id.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EdgeZoneDistances {
+    /// To the nearest shared-space zone, metres.
+    pub zone_m: Vec<f64>,
+    /// To the nearest specific intersection, metres.
+    pub intersection_m: Vec<f64>,
 }
 
 impl SubnetBc {
@@ -119,7 +135,40 @@ impl SubnetBc {
             bc_raw,
             compute_ms: t.elapsed().as_secs_f64() * 1e3,
             mode,
+            zone_distances: Mutex::new(Vec::new()),
         }
+    }
+
+    /// Distances from the edges to `zones`, computed once per zone set and kept.
+    pub fn zone_distances(&self, graph: &StreetGraph, zones: &Zones) -> Arc<EdgeZoneDistances> {
+        let key = zones.fingerprint();
+        let lock = || {
+            self.zone_distances
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+        };
+        if let Some((_, d)) = lock().iter().find(|(k, _)| *k == key) {
+            return Arc::clone(d);
+        }
+        // Computed outside the lock; two concurrent first queries may both compute.
+        let frame = LocalFrame::new(self.square.center);
+        let projected = ProjectedZones::new(zones, &frame);
+        let m = self.net.edge_count();
+        let mut d = EdgeZoneDistances {
+            zone_m: Vec::with_capacity(m),
+            intersection_m: Vec::with_capacity(m),
+        };
+        for &e in &self.net.edges {
+            let z = projected.distances(graph.edge(e), &frame);
+            d.zone_m.push(z.shared_space_m);
+            d.intersection_m.push(z.intersection_m);
+        }
+        let d = Arc::new(d);
+        let mut kept = lock();
+        kept.retain(|(k, _)| *k != key);
+        kept.insert(0, (key, Arc::clone(&d)));
+        kept.truncate(ZONE_SETS_KEPT);
+        d
     }
 
     /// Betweenness min-max scaled to `[0, bc_max]`, by local edge id.
@@ -292,28 +341,19 @@ pub fn score_edges(
     params: &HazardParams,
     usage: Option<&UsageDensity>,
 ) -> EdgeScores {
-    let frame = LocalFrame::new(sub.square.center);
-    let projected = ProjectedZones::new(zones, &frame);
     let m = sub.net.edge_count();
-    let mut s = EdgeScores {
-        zone_m: Vec::with_capacity(m),
-        intersection_m: Vec::with_capacity(m),
-        haz: Vec::with_capacity(m),
-        pa: Vec::with_capacity(m),
+    let d = sub.zone_distances(graph, zones);
+    EdgeScores {
+        haz: d.zone_m.iter().map(|&z| params.haz_at(z)).collect(),
+        pa: d.intersection_m.iter().map(|&i| params.pa_at(i)).collect(),
+        zone_m: d.zone_m.clone(),
+        intersection_m: d.intersection_m.clone(),
         bc: sub.scaled(params.bc_max),
         ic: match usage {
             Some(u) if params.ic_max > 0.0 => u.edge_values(graph, &sub.net.edges, params.ic_max),
             _ => vec![0.0; m],
         },
-    };
-    for &e in &sub.net.edges {
-        let d = projected.distances(graph.edge(e), &frame);
-        s.zone_m.push(d.shared_space_m);
-        s.intersection_m.push(d.intersection_m);
-        s.haz.push(params.haz_at(d.shared_space_m));
-        s.pa.push(params.pa_at(d.intersection_m));
     }
-    s
 }
 
 /// A path through the graph.

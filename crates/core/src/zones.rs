@@ -227,6 +227,36 @@ impl Zones {
         Ok(Self { zones, source })
     }
 
+    /// A hash of what the hazard scores read (kinds and geometry, not names or source),
+    /// so that distances computed for one set can be reused for the same set.
+    pub fn fingerprint(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        let point = |p: &LonLat, h: &mut std::collections::hash_map::DefaultHasher| {
+            p.lon.to_bits().hash(h);
+            p.lat.to_bits().hash(h);
+        };
+        self.zones.len().hash(&mut h);
+        for z in &self.zones {
+            z.kind.hash(&mut h);
+            match &z.shape {
+                ZoneShape::Point(p) => {
+                    0u8.hash(&mut h);
+                    point(p, &mut h);
+                }
+                ZoneShape::Polygon(rings) => {
+                    1u8.hash(&mut h);
+                    rings.len().hash(&mut h);
+                    for ring in rings {
+                        ring.len().hash(&mut h);
+                        ring.iter().for_each(|p| point(p, &mut h));
+                    }
+                }
+            }
+        }
+        h.finish()
+    }
+
     /// Zones of one kind.
     pub fn of_kind(&self, kind: ZoneKind) -> impl Iterator<Item = &Zone> {
         self.zones.iter().filter(move |z| z.kind == kind)

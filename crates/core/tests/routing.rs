@@ -203,3 +203,47 @@ fn subnetwork_betweenness_equals_networkx() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A box keeps its edges' zone distances per zone set: a second query with the same zones
+/// reuses them, other zones get their own, and both equal a fresh computation.
+#[test]
+fn zone_distances_are_kept_per_zone_set() {
+    let (_, g2, zones) = milan();
+    let sub = SubnetBc::compute(g2, SquareBox::new(DUOMO, 1500.0), BcMode::Exact);
+    let first = sub.zone_distances(g2, zones);
+    assert!(std::sync::Arc::ptr_eq(
+        &first,
+        &sub.zone_distances(g2, zones)
+    ));
+    assert!(first.zone_m.iter().any(|&d| d < 100.0));
+    // Same zones under another name: same fingerprint.
+    let mut renamed = zones.clone();
+    renamed.source = ZoneSource::Request;
+    assert!(std::sync::Arc::ptr_eq(
+        &first,
+        &sub.zone_distances(g2, &renamed)
+    ));
+    // One zone moved ~1 km: other distances, computed afresh.
+    let mut moved = zones.clone();
+    if let shyway_core::zones::ZoneShape::Point(p) = &mut moved.zones[0].shape {
+        p.lat += 0.01;
+    }
+    assert_ne!(zones.fingerprint(), moved.fingerprint());
+    let other = sub.zone_distances(g2, &moved);
+    assert!(!std::sync::Arc::ptr_eq(&first, &other));
+    let fresh = SubnetBc::compute(g2, SquareBox::new(DUOMO, 1500.0), BcMode::Exact);
+    assert_eq!(*fresh.zone_distances(g2, &moved), *other);
+    assert_eq!(*fresh.zone_distances(g2, zones), *first);
+    // Both sets are kept.
+    assert!(std::sync::Arc::ptr_eq(
+        &first,
+        &sub.zone_distances(g2, zones)
+    ));
+    assert!(std::sync::Arc::ptr_eq(
+        &other,
+        &sub.zone_distances(g2, &moved)
+    ));
+    // Scores read the kept distances.
+    let scores = score_edges(g2, &sub, &moved, &HazardParams::default(), None);
+    assert_eq!(scores.zone_m, other.zone_m);
+}
