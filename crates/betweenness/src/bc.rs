@@ -647,6 +647,9 @@ impl Scratch {
     /// Same as [`search_radix`](Self::search_radix) with a bucket queue whose
     /// buckets are final when reached; the relaxation is branch-free.
     fn search_buckets(&mut self, g: &PairGraph, s: u32, inv: f64, mask: usize, light: bool) {
+        if !light {
+            return self.search_dial(g, s, inv, mask);
+        }
         let Self {
             st,
             order,
@@ -730,6 +733,70 @@ impl Scratch {
             bucket.clear();
             *spare = std::mem::replace(&mut slots[idx], bucket);
             cur += 1;
+        }
+    }
+
+    /// [`search_buckets`](Self::search_buckets) without light arcs: no push
+    /// lands in the bucket being processed, so its entries are read in place
+    /// and in any order (Dial's algorithm).
+    fn search_dial(&mut self, g: &PairGraph, s: u32, inv: f64, mask: usize) {
+        let Self {
+            st,
+            order,
+            slots,
+            occupied,
+            near_tie,
+            tie_tol,
+            ..
+        } = self;
+        let tie_tol = *tie_tol;
+        // Lets the compiler drop the bounds checks of `slots[b & mask]`.
+        assert!(slots.len() == mask + 1 && occupied.len() == slots.len().div_ceil(64));
+        st[s as usize].dist = 0.0;
+        st[s as usize].sigma = 1.0;
+        slots[0].push((0.0f64.to_bits(), s));
+        occupied[0] |= 1;
+        let mut live = 1usize;
+        let mut idx = 0usize;
+        while live > 0 {
+            // Next non-empty bucket at or after `idx`, cyclically.
+            let idx_found = loop {
+                let word = occupied[idx >> 6] & (u64::MAX << (idx & 63));
+                if word != 0 {
+                    break (idx & !63) | word.trailing_zeros() as usize;
+                }
+                idx = ((idx | 63) + 1) & mask;
+            };
+            idx = idx_found;
+            occupied[idx >> 6] &= !(1u64 << (idx & 63));
+            let len = slots[idx].len();
+            live -= len;
+            for i in 0..len {
+                let (key, v) = slots[idx][i];
+                let sv = st[v as usize];
+                if key != sv.dist.to_bits() {
+                    continue; // stale entry
+                }
+                order.push(v);
+                for a in g.fwd_arcs(v) {
+                    let nd = sv.dist + a.len;
+                    let w = &mut st[a.node as usize];
+                    *near_tie |= (nd - w.dist).abs() <= tie_tol;
+                    let improved = nd < w.dist;
+                    let counts = improved | (nd == w.dist);
+                    // improved: sigma = sv; tie: sigma += sv; else unchanged.
+                    w.sigma = keep_if(!improved, w.sigma) + keep_if(counts, sv.sigma);
+                    w.dist = if improved { nd } else { w.dist };
+                    let b = round_small(nd * inv) & mask;
+                    let slot = &mut slots[b];
+                    slot.push((nd.to_bits(), a.node));
+                    slot.truncate(slot.len() - usize::from(!improved));
+                    occupied[b >> 6] |= u64::from(improved) << (b & 63);
+                    live += usize::from(improved);
+                }
+            }
+            slots[idx].clear();
+            idx = (idx + 1) & mask;
         }
     }
 
