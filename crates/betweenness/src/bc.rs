@@ -403,6 +403,32 @@ const UNREACHED: NodeState = NodeState {
     delta: 0.0,
 };
 
+/// Relaxes arc `$a` out of a settled node with state `$sv` into the bucket
+/// queue (`bucket(d) = round(d * inv) & mask`), branch-free: an entry is
+/// written and kept only if it improves the head. Counts ties into `sigma`,
+/// flags distances within `tie_tol` of each other in `near_tie` and counts
+/// new entries in `live`. A macro rather than a function: as a function
+/// (even `inline(always)`) the Dial loop ran some 10 % slower.
+macro_rules! relax {
+    ($st:ident, $slots:ident, $occupied:ident, $sv:ident, $a:ident, $inv:ident, $mask:ident,
+     $tie_tol:ident, $near_tie:ident, $live:ident) => {{
+        let nd = $sv.dist + $a.len;
+        let w = &mut $st[$a.node as usize];
+        *$near_tie |= (nd - w.dist).abs() <= $tie_tol;
+        let improved = nd < w.dist;
+        let counts = improved | (nd == w.dist);
+        // improved: sigma = sv; tie: sigma += sv; else unchanged.
+        w.sigma = keep_if(!improved, w.sigma) + keep_if(counts, $sv.sigma);
+        w.dist = if improved { nd } else { w.dist };
+        let b = round_small(nd * $inv) & $mask;
+        let slot = &mut $slots[b];
+        slot.push((nd.to_bits(), $a.node));
+        slot.truncate(slot.len() - usize::from(!improved));
+        $occupied[b >> 6] |= u64::from(improved) << (b & 63);
+        $live += usize::from(improved);
+    }};
+}
+
 /// `round(x)` for `0 <= x < 2^51`, branch-free (no saturating cast).
 #[inline]
 fn round_small(x: f64) -> usize {
@@ -709,20 +735,9 @@ impl Scratch {
                 }
                 order.push(v);
                 for a in g.fwd_arcs(v) {
-                    let nd = sv.dist + a.len;
-                    let w = &mut st[a.node as usize];
-                    *near_tie |= (nd - w.dist).abs() <= tie_tol;
-                    let improved = nd < w.dist;
-                    let counts = improved | (nd == w.dist);
-                    // improved: sigma = sv; tie: sigma += sv; else unchanged.
-                    w.sigma = keep_if(!improved, w.sigma) + keep_if(counts, sv.sigma);
-                    w.dist = nd.min(w.dist);
-                    let b = round_small(nd * inv) & mask;
-                    let slot = &mut slots[b];
-                    slot.push((nd.to_bits(), a.node));
-                    slot.truncate(slot.len() - usize::from(!improved));
-                    occupied[b >> 6] |= u64::from(improved) << (b & 63);
-                    live += usize::from(improved);
+                    relax!(
+                        st, slots, occupied, sv, a, inv, mask, tie_tol, near_tie, live
+                    );
                 }
                 if light && !slots[idx].is_empty() {
                     live -= slots[idx].len();
@@ -779,20 +794,9 @@ impl Scratch {
                 }
                 order.push(v);
                 for a in g.fwd_arcs(v) {
-                    let nd = sv.dist + a.len;
-                    let w = &mut st[a.node as usize];
-                    *near_tie |= (nd - w.dist).abs() <= tie_tol;
-                    let improved = nd < w.dist;
-                    let counts = improved | (nd == w.dist);
-                    // improved: sigma = sv; tie: sigma += sv; else unchanged.
-                    w.sigma = keep_if(!improved, w.sigma) + keep_if(counts, sv.sigma);
-                    w.dist = if improved { nd } else { w.dist };
-                    let b = round_small(nd * inv) & mask;
-                    let slot = &mut slots[b];
-                    slot.push((nd.to_bits(), a.node));
-                    slot.truncate(slot.len() - usize::from(!improved));
-                    occupied[b >> 6] |= u64::from(improved) << (b & 63);
-                    live += usize::from(improved);
+                    relax!(
+                        st, slots, occupied, sv, a, inv, mask, tie_tol, near_tie, live
+                    );
                 }
             }
             slots[idx].clear();
