@@ -34,16 +34,8 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
-RUST_LOG=warn "$BIN" serve --config "$CONFIG" --listen 127.0.0.1:0 >"$work/stdout" 2>"$work/stderr" &
-pid=$!
-base=
-for _ in $(seq 1 300); do
-  base=$(sed -n 's/^shyway listening on //p' "$work/stdout")
-  [ -n "$base" ] && break
-  kill -0 "$pid" 2>/dev/null || { cat "$work/stderr" >&2; exit 1; }
-  sleep 0.1
-done
-[ -n "$base" ] || { echo "service did not start" >&2; exit 1; }
+. tests/lib/serve.sh
+start_shyway "$work" --config "$CONFIG" || exit 1
 echo "service: $base ($CONFIG)"
 
 # Static files and the page are not API: they are served by tower-http's ServeDir.

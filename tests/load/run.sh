@@ -27,16 +27,8 @@ cleanup() {
 }
 trap cleanup EXIT
 
-RUST_LOG=warn "$BIN" serve --listen 127.0.0.1:0 >"$work/stdout" 2>"$work/stderr" &
-pid=$!
-base=
-for _ in $(seq 1 300); do
-  base=$(sed -n 's/^shyway listening on //p' "$work/stdout")
-  [ -n "$base" ] && break
-  kill -0 "$pid" 2>/dev/null || { cat "$work/stderr" >&2; exit 1; }
-  sleep 0.1
-done
-[ -n "$base" ] || { echo "service did not start" >&2; exit 1; }
+. tests/lib/serve.sh
+start_shyway "$work" || exit 1
 rss() { awk '/^VmRSS/ {printf "%.1f", $2 / 1024}' "/proc/$pid/status"; }
 hwm() { awk '/^VmHWM/ {printf "%.1f", $2 / 1024}' "/proc/$pid/status"; }
 echo "service: $base (pid $pid), RSS after start-up $(rss) MiB"
