@@ -4,7 +4,7 @@
 use axum::body::Body;
 use axum::body::HttpBody as _;
 use axum::extract::Request;
-use axum::http::{HeaderValue, Method, StatusCode, header};
+use axum::http::{HeaderMap, HeaderValue, Method, StatusCode, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use std::time::Duration;
@@ -55,6 +55,34 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 /// The weak tag of a body (weak: the gzip/br encodings of it carry the same tag).
 pub fn etag_of(bytes: &[u8]) -> String {
     format!("W/\"{:x}-{:016x}\"", bytes.len(), fnv1a(bytes))
+}
+
+/// The weak tag of a GET answer that is a function of its query alone, for this process
+/// (`instance`, see [`AppState::instance`](crate::state::AppState::instance)): `/route` and
+/// `/hazard-layer` bodies also carry timings and cache flags, so hashing the body would
+/// never match; this tag also lets a repeated query be answered before any work is done.
+pub fn query_tag(instance: u64, path: &str, query: Option<&str>) -> String {
+    etag_of(format!("{instance:x} {path}?{}", query.unwrap_or("")).as_bytes())
+}
+
+/// `304 Not Modified` for a request whose `If-None-Match` matches `tag`.
+pub fn not_modified(headers: &HeaderMap, tag: &str) -> Option<Response> {
+    let hit = headers
+        .get(header::IF_NONE_MATCH)
+        .is_some_and(|v| matches(v, tag));
+    hit.then(|| with_tag(StatusCode::NOT_MODIFIED.into_response(), tag))
+}
+
+/// `response` with `tag` as its `ETag` and the default `Cache-Control`.
+pub fn with_tag(mut response: Response, tag: &str) -> Response {
+    let h = response.headers_mut();
+    h.insert(
+        header::ETAG,
+        HeaderValue::from_str(tag).expect("hex tags are valid header values"),
+    );
+    h.entry(header::CACHE_CONTROL)
+        .or_insert(HeaderValue::from_static(DEFAULT_CACHE_CONTROL));
+    response
 }
 
 /// Whether an `If-None-Match` value matches `tag` (weak comparison, lists, `*`).

@@ -18,6 +18,9 @@ struct Inner {
     bc_cache: BcCache,
     config: Config,
     started: Instant,
+    /// Differs between processes, so tags made from a request alone (see
+    /// [`crate::middleware::query_tag`]) never outlive the data they describe.
+    instance: u64,
 }
 
 impl AppState {
@@ -29,6 +32,12 @@ impl AppState {
                 city,
                 config,
                 started: Instant::now(),
+                instance: {
+                    use std::hash::{BuildHasher, Hasher};
+                    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+                    h.write_u32(std::process::id());
+                    h.finish()
+                },
             }),
         }
     }
@@ -46,6 +55,11 @@ impl AppState {
     /// The configuration in force.
     pub fn config(&self) -> &Config {
         &self.inner.config
+    }
+
+    /// A random number fixed for the life of this state.
+    pub fn instance(&self) -> u64 {
+        self.inner.instance
     }
 
     /// Seconds since the state was created.

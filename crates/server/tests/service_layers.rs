@@ -191,21 +191,40 @@ async fn successful_gets_carry_an_etag_and_cache_control() {
     let tag = headers[header::ETAG].to_str().unwrap().to_string();
     assert!(tag.starts_with("W/\""), "{tag}");
     assert_eq!(headers[header::CACHE_CONTROL], "public, max-age=300");
-    // The tag is the body's: asking with it gives 304 unless the body changed
-    // (`/route` reports its own timings, so it may).
-    let conditional = Request::get(&uri)
-        .header(header::IF_NONE_MATCH, &tag)
-        .body(Body::empty())
-        .unwrap();
-    let (status, headers, body) = send(state(), conditional).await;
-    match status {
-        StatusCode::NOT_MODIFIED => {
-            assert!(body.is_empty());
-            assert_eq!(headers[header::ETAG], tag.as_str());
-        }
-        StatusCode::OK => assert_ne!(headers[header::ETAG], tag.as_str()),
-        other => panic!("{other}"),
-    }
+    // `/route` is tagged by its query (its body carries timings): asking again with the
+    // tag gives 304 and no body, answered before any routing.
+    let conditional = |uri: &str, tag: &str| {
+        Request::get(uri)
+            .header(header::IF_NONE_MATCH, tag)
+            .body(Body::empty())
+            .unwrap()
+    };
+    let (status, headers, body) = send(state(), conditional(&uri, &tag)).await;
+    assert_eq!(status, StatusCode::NOT_MODIFIED);
+    assert!(body.is_empty());
+    assert_eq!(headers[header::ETAG], tag.as_str());
+    // Another query is another resource.
+    let other = format!("{uri}&preset=table1-col1");
+    let (status, headers, _) = send(state(), conditional(&other, &tag)).await;
+    assert_eq!(status, StatusCode::OK);
+    assert_ne!(headers[header::ETAG], tag.as_str());
+    // Another process (state) does not take this one's tags: its data may differ.
+    let fresh = state_with(&[]);
+    let (status, _, _) = send(fresh, conditional(&uri, &tag)).await;
+    assert_eq!(status, StatusCode::OK);
+    // The hazard layer is tagged the same way.
+    let layer = format!(
+        "/hazard-layer?bbox={},{},{},{}&profile=type1",
+        lon - 0.003,
+        lat - 0.003,
+        lon + 0.003,
+        lat + 0.003
+    );
+    let (status, headers, _) = send(state(), get(&layer)).await;
+    assert_eq!(status, StatusCode::OK);
+    let layer_tag = headers[header::ETAG].to_str().unwrap().to_string();
+    let (status, _, _) = send(state(), conditional(&layer, &layer_tag)).await;
+    assert_eq!(status, StatusCode::NOT_MODIFIED);
     // Errors are never tagged.
     let (status, headers, _) = send(state(), get("/route?from=1,2")).await;
     assert_eq!(status, StatusCode::BAD_REQUEST);

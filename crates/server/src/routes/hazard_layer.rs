@@ -3,11 +3,14 @@
 
 use crate::embedded::ATTRIBUTION;
 use crate::error::{AppError, Result};
+use crate::middleware::{not_modified, query_tag, with_tag};
 use crate::routes::params::Params;
 use crate::routes::route::profile_graph;
 use crate::state::AppState;
 use axum::Json;
 use axum::extract::{RawQuery, State};
+use axum::http::HeaderMap;
+use axum::response::{IntoResponse, Response};
 use serde_json::{Value, json};
 use shyway_core::geometry::{LocalFrame, haversine_m};
 use shyway_core::route::{SubnetBc, score_edges};
@@ -205,11 +208,16 @@ fn node_features(
 /// `GET /hazard-layer?bbox=MIN_LON,MIN_LAT,MAX_LON,MAX_LAT&profile=type1[&preset=..]`
 pub async fn get_hazard_layer(
     State(state): State<AppState>,
+    headers: HeaderMap,
     RawQuery(q): RawQuery,
-) -> Result<Json<Value>> {
+) -> Result<Response> {
     let req = LayerRequest::parse(&state, Params::from_query(q.as_deref())?)?;
+    let tag = query_tag(state.instance(), "/hazard-layer", q.as_deref());
+    if let Some(unchanged) = not_modified(&headers, &tag) {
+        return Ok(unchanged);
+    }
     let body = tokio::task::spawn_blocking(move || layer(&state, &req).map(|(_, v)| v))
         .await
         .map_err(|e| AppError::Internal(format!("hazard-layer task failed: {e}")))??;
-    Ok(Json(body))
+    Ok(with_tag(Json(body).into_response(), &tag))
 }

@@ -2,6 +2,7 @@
 
 use crate::embedded::ATTRIBUTION;
 use crate::error::{AppError, Result};
+use crate::middleware::{not_modified, query_tag, with_tag};
 use crate::routes::params::Params;
 use crate::state::AppState;
 use axum::Json;
@@ -9,6 +10,7 @@ use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{RawQuery, State};
 use axum::http::HeaderMap;
+use axum::response::{IntoResponse, Response};
 use serde_json::{Value, json};
 use shyway_core::route::{ChargingStop, Exposure, RoutePath};
 use shyway_core::usage::UsageDensity;
@@ -334,10 +336,15 @@ async fn answer(state: AppState, req: RouteRequest) -> Result<Json<Value>> {
 /// `GET /route?from=LAT,LON&to=LAT,LON&profile=type1&preset=table1-col2...`
 pub async fn get_route(
     State(state): State<AppState>,
+    headers: HeaderMap,
     RawQuery(q): RawQuery,
-) -> Result<Json<Value>> {
+) -> Result<Response> {
     let req = RouteRequest::parse(&state, Params::from_query(q.as_deref())?)?;
-    answer(state, req).await
+    let tag = query_tag(state.instance(), "/route", q.as_deref());
+    if let Some(unchanged) = not_modified(&headers, &tag) {
+        return Ok(unchanged);
+    }
+    Ok(with_tag(answer(state, req).await?.into_response(), &tag))
 }
 
 /// `POST /route` with the same parameters in a JSON body, plus `zones` and `usage`.
