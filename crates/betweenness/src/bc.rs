@@ -765,6 +765,14 @@ impl Scratch {
             ..
         } = self;
         let tie_tol = *tie_tol;
+        // Slices and a local flag rather than the vectors in `self`: the
+        // compiler then keeps their pointers and lengths in registers instead
+        // of reloading them after every store.
+        let st: &mut [NodeState] = st;
+        let slots: &mut [Vec<(u64, u32)>] = slots;
+        let occupied: &mut [u64] = occupied;
+        let mut tie = false;
+        let near_tie_local = &mut tie;
         // Lets the compiler drop the bounds checks of `slots[b & mask]`.
         assert!(slots.len() == mask + 1 && occupied.len() == slots.len().div_ceil(64));
         st[s as usize].dist = 0.0;
@@ -795,13 +803,14 @@ impl Scratch {
                 order.push(v);
                 for a in g.fwd_arcs(v) {
                     relax!(
-                        st, slots, occupied, sv, a, inv, mask, tie_tol, near_tie, live
+                        st, slots, occupied, sv, a, inv, mask, tie_tol, near_tie_local, live
                     );
                 }
             }
             slots[idx].clear();
             idx = (idx + 1) & mask;
         }
+        *near_tie |= tie;
     }
 
     /// Literal transcription of NetworkX's `_single_source_dijkstra_path_basic`
@@ -896,12 +905,15 @@ impl Scratch {
         node_acc: &mut [f64],
     ) {
         let Self { st, order, .. } = self;
+        // Slices, for the reason given in `search_dial`.
+        let st: &mut [NodeState] = st;
+        let (rev, rev_off): (&[Arc], &[u32]) = (&g.rev, &g.rev_off);
         for &w in order.iter().skip(1).rev() {
             let wi = w as usize;
             let sw = st[wi];
             let coeff = (weight + sw.delta) / sw.sigma;
-            let range = g.rev_range(w);
-            for (arc, acc) in g.rev[range.clone()].iter().zip(&mut pair_acc[range]) {
+            let range = rev_off[wi] as usize..rev_off[wi + 1] as usize;
+            for (arc, acc) in rev[range.clone()].iter().zip(&mut pair_acc[range]) {
                 let v = &mut st[arc.node as usize];
                 let c = keep_if(v.dist + arc.len == sw.dist, v.sigma * coeff);
                 *acc += c;
