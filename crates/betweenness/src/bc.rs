@@ -803,7 +803,16 @@ impl Scratch {
                 order.push(v);
                 for a in g.fwd_arcs(v) {
                     relax!(
-                        st, slots, occupied, sv, a, inv, mask, tie_tol, near_tie_local, live
+                        st,
+                        slots,
+                        occupied,
+                        sv,
+                        a,
+                        inv,
+                        mask,
+                        tie_tol,
+                        near_tie_local,
+                        live
                     );
                 }
             }
