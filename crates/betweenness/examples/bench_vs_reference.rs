@@ -26,6 +26,7 @@ mod common;
 
 use std::time::Instant;
 
+use shyway_betweenness::bc::betweenness_unfolded;
 use shyway_betweenness::testgraph::{GridParams, TestGraph, shuffle_nodes, street_grid};
 use shyway_betweenness::{Csr, betweenness};
 
@@ -102,6 +103,7 @@ struct Row {
     n: usize,
     m: usize,
     ours: f64,
+    unfolded: f64,
     nk: Option<f64>,
     ours_cpu: Option<f64>,
     nk_cpu: Option<f64>,
@@ -173,6 +175,14 @@ fn main() {
         let ours_cpu = cpu0
             .zip(process_cpu_seconds())
             .map(|(a, b)| (b - a) / args.repeat as f64);
+        // The same without fold groups (one search per source), for the fold's own speed-up.
+        let unfolded = (0..args.repeat)
+            .map(|_| {
+                let t0 = Instant::now();
+                std::hint::black_box(betweenness_unfolded(&g));
+                t0.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min);
 
         let path = dir.join(format!("graph{i}.json"));
         common::write_graph(&path, tg.n, &tg.edges, None);
@@ -204,6 +214,7 @@ fn main() {
             n: tg.n,
             m: tg.edges.len(),
             ours,
+            unfolded,
             nk: nk_secs,
             ours_cpu,
             nk_cpu,
@@ -218,15 +229,18 @@ fn main() {
     println!();
     println!(
         "exact edge (+node) betweenness, {threads} threads; wall = best of {r} runs, \
-         cpu = mean process CPU time of {r} runs (all threads); networkx: 1 run, 1 thread",
+         cpu = mean process CPU time of {r} runs (all threads); networkx: 1 run, 1 thread; \
+         unfold = ours with one search per source (no fold groups)",
         r = args.repeat
     );
     println!(
-        "{:<17} {:>6} {:>6} | {:>8} {:>8} {:>7} | {:>8} {:>8} {:>7} | {:>8} {:>7} | {:>15} {:>15} {:>15}",
+        "{:<17} {:>6} {:>6} | {:>8} {:>8} {:>8} | {:>8} {:>7} | {:>8} {:>8} {:>7} | {:>8} {:>7} | {:>15} {:>15} {:>15}",
         "graph",
         "nodes",
         "edges",
         "ours s",
+        "unfold s",
+        "unf/ours",
         "nk s",
         "nk/ours",
         "ours cpu",
@@ -240,11 +254,13 @@ fn main() {
     );
     for r in rows {
         println!(
-            "{:<17} {:>6} {:>6} | {:>8.3} {:>8} {:>7} | {:>8} {:>8} {:>7} | {:>8} {:>7} | {:>15} {:>15} {:>15}",
+            "{:<17} {:>6} {:>6} | {:>8.3} {:>8.3} {:>8} | {:>8} {:>7} | {:>8} {:>8} {:>7} | {:>8} {:>7} | {:>15} {:>15} {:>15}",
             r.name,
             r.n,
             r.m,
             r.ours,
+            r.unfolded,
+            fmt_ratio(Some(r.unfolded / r.ours)),
             fmt_secs(r.nk),
             fmt_ratio(r.nk.map(|t| t / r.ours)),
             fmt_secs(r.ours_cpu),

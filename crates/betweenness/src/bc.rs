@@ -1127,6 +1127,12 @@ pub fn betweenness(g: &Csr) -> Betweenness {
     betweenness_with(g, Force::Auto)
 }
 
+/// [`betweenness`] with one search per source, without the fold groups: the
+/// same values up to summation order. For benchmarks and cross-checks.
+pub fn betweenness_unfolded(g: &Csr) -> Betweenness {
+    betweenness_with(g, Force::Unfolded)
+}
+
 /// Exact normalised edge betweenness, indexed by edge id; equal (up to
 /// floating-point summation order) to NetworkX's
 /// `nx.edge_betweenness_centrality(G, weight="length", normalized=True)` on
