@@ -1231,6 +1231,14 @@ pub fn edge_betweenness_sampled(g: &Csr, k: usize, seed: u64) -> Vec<f64> {
 mod tests {
     use super::*;
 
+    /// Equal up to summation order: abs 1e-12 + rel 1e-9, entry by entry.
+    fn assert_close(ours: &[f64], other: &[f64]) {
+        assert_eq!(ours.len(), other.len());
+        for (x, y) in ours.iter().zip(other) {
+            assert!((x - y).abs() <= 1e-12 + 1e-9 * y.abs(), "{x} vs {y}");
+        }
+    }
+
     #[test]
     fn tiny_cases() {
         assert!(edge_betweenness(&Csr::from_edges(0, &[]).unwrap()).is_empty());
@@ -1268,14 +1276,8 @@ mod tests {
         let c = betweenness_with(&g, Force::Radix);
         let d = betweenness_with(&g, Force::Light);
         for other in [&b, &c, &d] {
-            for (x, y) in a
-                .edges
-                .iter()
-                .zip(&other.edges)
-                .chain(a.nodes.iter().zip(&other.nodes))
-            {
-                assert!((x - y).abs() <= 1e-12 + 1e-9 * y.abs(), "{x} vs {y}");
-            }
+            assert_close(&a.edges, &other.edges);
+            assert_close(&a.nodes, &other.nodes);
         }
     }
 
@@ -1351,14 +1353,8 @@ mod tests {
         let g = Csr::from_edges(4, &edges).unwrap();
         let folded = betweenness_with(&g, Force::Auto);
         let plain = betweenness_with(&g, Force::Unfolded);
-        for (x, y) in folded
-            .edges
-            .iter()
-            .zip(&plain.edges)
-            .chain(folded.nodes.iter().zip(&plain.nodes))
-        {
-            assert!((x - y).abs() <= 1e-12 + 1e-9 * y.abs(), "{x} vs {y}");
-        }
+        assert_close(&folded.edges, &plain.edges);
+        assert_close(&folded.nodes, &plain.nodes);
     }
 
     #[test]
@@ -1374,9 +1370,7 @@ mod tests {
         ));
         let a = betweenness_with(&g, Force::Auto);
         let b = betweenness_with(&g, Force::Exact);
-        for (x, y) in a.edges.iter().zip(&b.edges) {
-            assert!((x - y).abs() <= 1e-12 + 1e-9 * y.abs(), "{x} vs {y}");
-        }
+        assert_close(&a.edges, &b.edges);
     }
 
     #[test]
@@ -1385,9 +1379,7 @@ mod tests {
         let g = Csr::from_edges(tg.n, &tg.edges).unwrap();
         let exact = edge_betweenness(&g);
         let all = edge_betweenness_sampled(&g, tg.n + 10, 1);
-        for (x, y) in exact.iter().zip(&all) {
-            assert!((x - y).abs() <= 1e-12 + 1e-9 * y.abs());
-        }
+        assert_close(&exact, &all);
         assert_eq!(
             edge_betweenness_sampled(&g, 20, 9),
             edge_betweenness_sampled(&g, 20, 9)
