@@ -108,7 +108,7 @@ pub struct SubnetBc {
 const ZONE_SETS_KEPT: usize = 2;
 
 /// Distances from every edge of a sub-network to the nearest zones, by local edge id.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct EdgeZoneDistances {
     /// To the nearest shared-space zone, metres.
     pub zone_m: Vec<f64>,
@@ -310,12 +310,10 @@ pub struct RouteQuery<'a> {
 }
 
 /// Per-edge scores of a sub-network, by local edge id.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default)]
 pub struct EdgeScores {
-    /// Distance to the nearest shared-space zone, metres.
-    pub zone_m: Vec<f64>,
-    /// Distance to the nearest specific intersection, metres.
-    pub intersection_m: Vec<f64>,
+    /// Distances to the nearest zones, as the sub-network keeps them.
+    pub distances: Arc<EdgeZoneDistances>,
     /// HAZ.
     pub haz: Vec<f64>,
     /// PA.
@@ -346,8 +344,7 @@ pub fn score_edges(
     EdgeScores {
         haz: d.zone_m.iter().map(|&z| params.haz_at(z)).collect(),
         pa: d.intersection_m.iter().map(|&i| params.pa_at(i)).collect(),
-        zone_m: d.zone_m.clone(),
-        intersection_m: d.intersection_m.clone(),
+        distances: Arc::clone(&d),
         bc: sub.scaled(params.bc_max),
         ic: match usage {
             Some(u) if params.ic_max > 0.0 => u.edge_values(graph, &sub.net.edges, params.ic_max),
@@ -569,7 +566,7 @@ fn exposure(
     for &e in local {
         let ei = e as usize;
         let edge = graph.edge(net.edges[ei]);
-        if let Some(b) = params.band_of(scores.zone_m[ei]) {
+        if let Some(b) = params.band_of(scores.distances.zone_m[ei]) {
             x.band_m[b] += edge.length_m;
         }
         if MAIN_ROADS.contains(&edge.highway()) {

@@ -245,5 +245,5 @@ fn zone_distances_are_kept_per_zone_set() {
     ));
     // Scores read the kept distances.
     let scores = score_edges(g2, &sub, &moved, &HazardParams::default(), None);
-    assert_eq!(scores.zone_m, other.zone_m);
+    assert!(std::sync::Arc::ptr_eq(&scores.distances, &other));
 }
