@@ -116,7 +116,7 @@ pub async fn etag(req: Request, next: Next) -> Response {
     if response.headers().contains_key(header::ETAG) {
         return response;
     }
-    let (mut parts, body) = response.into_parts();
+    let (parts, body) = response.into_parts();
     match body.size_hint().exact() {
         Some(n) if n <= ETAG_MAX_BODY as u64 => {}
         _ => return Response::from_parts(parts, body),
@@ -126,24 +126,18 @@ pub async fn etag(req: Request, next: Next) -> Response {
         Err(e) => return crate::error::AppError::Internal(e.to_string()).into_response(),
     };
     let tag = etag_of(&bytes);
-    let tag_value = HeaderValue::from_str(&tag).expect("hex tags are valid header values");
-    parts.headers.insert(header::ETAG, tag_value.clone());
-    parts
-        .headers
-        .entry(header::CACHE_CONTROL)
-        .or_insert(HeaderValue::from_static(DEFAULT_CACHE_CONTROL));
+    let response = with_tag(Response::from_parts(parts, Body::from(bytes)), &tag);
     if if_none_match.is_some_and(|v| matches(&v, &tag)) {
-        let mut not_modified = StatusCode::NOT_MODIFIED.into_response();
+        let mut not_modified = with_tag(StatusCode::NOT_MODIFIED.into_response(), &tag);
         let h = not_modified.headers_mut();
-        h.insert(header::ETAG, tag_value);
         for name in [header::CACHE_CONTROL, header::VARY] {
-            if let Some(v) = parts.headers.get(&name) {
+            if let Some(v) = response.headers().get(&name) {
                 h.insert(name, v.clone());
             }
         }
         return not_modified;
     }
-    Response::from_parts(parts, Body::from(bytes))
+    response
 }
 
 /// Middleware: the bare `405 Method Not Allowed` axum answers for a known path gets the one
