@@ -43,7 +43,10 @@
 //! * If all lengths are positive and not negligible against the total length
 //!   (the normal case for streets), the order in which equal distances are
 //!   settled cannot change the result, and the search uses a bucket queue
-//!   with an occupancy bitmap and branch-free relaxation. Buckets are
+//!   with an occupancy bitmap and branch-free relaxation; the buckets live
+//!   in one preallocated pool, so the relaxation loop has no capacity check
+//!   and no call (a bucket that fills up makes the search start over with
+//!   more room). Buckets are
 //!   slightly narrower than the shortest edge, so a bucket's nodes are final
 //!   when it is reached, unless that needs more than 8,192 buckets; then
 //!   buckets are 1/8,189 of the longest edge and the few shorter ("light")
@@ -404,29 +407,145 @@ const UNREACHED: NodeState = NodeState {
 };
 
 /// Relaxes arc `$a` out of a settled node with state `$sv` into the bucket
-/// queue (`bucket(d) = round(d * inv) & mask`), branch-free: an entry is
-/// written and kept only if it improves the head. Counts ties into `sigma`,
-/// flags distances within `tie_tol` of each other in `near_tie` and counts
-/// new entries in `live`. A macro rather than a function: as a function
-/// (even `inline(always)`) the Dial loop ran some 10 % slower.
+/// queue `$q` (`bucket(d) = round(d * inv) & mask`), branch-free: the entry
+/// is always written after the bucket's last one, and the bucket's length
+/// grows only if it improves the head. Counts ties into `sigma` and keeps
+/// the smallest gap between two candidate distances of a node in `$gap`
+/// (a float minimum keeps the check off the general registers, which the
+/// loop has too few of). A bucket that is
+/// full wraps around onto its own entries; the search notices when it
+/// reaches that bucket (see [`BucketPool`]). A macro rather than a
+/// function: as a function (even `inline(always)`) the Dial loop ran some
+/// 10 % slower.
 macro_rules! relax {
-    ($st:ident, $slots:ident, $occupied:ident, $sv:ident, $a:ident, $inv:ident, $mask:ident,
-     $tie_tol:ident, $near_tie:ident, $live:ident) => {{
+    ($st:ident, $q:ident, $sv:ident, $a:ident, $gap:ident, $shift:ident) => {{
         let nd = $sv.dist + $a.len;
         let w = &mut $st[$a.node as usize];
-        *$near_tie |= (nd - w.dist).abs() <= $tie_tol;
+        let d = (nd - w.dist).abs();
+        // Not `f64::min`, whose NaN handling costs instructions (no NaN here).
+        $gap = if d < $gap { d } else { $gap };
         let improved = nd < w.dist;
         let counts = improved | (nd == w.dist);
         // improved: sigma = sv; tie: sigma += sv; else unchanged.
         w.sigma = keep_if(!improved, w.sigma) + keep_if(counts, $sv.sigma);
         w.dist = if improved { nd } else { w.dist };
-        let b = round_small(nd * $inv) & $mask;
-        let slot = &mut $slots[b];
-        slot.push((nd.to_bits(), $a.node));
-        slot.truncate(slot.len() - usize::from(!improved));
-        $occupied[b >> 6] |= u64::from(improved) << (b & 63);
-        $live += usize::from(improved);
+        // Indices masked by their slice's length (a power of two) rather
+        // than bounds-checked: the same values, fewer registers.
+        let b = round_small(nd * $q.inv) & $q.mask;
+        let len = $q.lens[b] as usize;
+        let at = ((b << $shift) | (len & ((1usize << $shift) - 1))) & ($q.entries.len() - 1);
+        $q.entries[at] = (nd.to_bits(), $a.node);
+        $q.lens[b] = (len + usize::from(improved)) as u32;
+        $q.occupied[(b >> 6) & ($q.occupied.len() - 1)] |= u64::from(improved) << (b & 63);
     }};
+}
+
+/// First non-empty bucket at or after `idx`, cyclically, by the occupancy
+/// bitmap (one bit per bucket, `mask + 1` buckets); `None` if all are empty.
+#[inline]
+fn next_bucket(occupied: &[u64], mut idx: usize, mask: usize) -> Option<usize> {
+    // One more word than there are, for the low bits of the first one.
+    for _ in 0..=occupied.len() {
+        let word = occupied[idx >> 6] & (u64::MAX << (idx & 63));
+        if word != 0 {
+            return Some((idx & !63) | word.trailing_zeros() as usize);
+        }
+        idx = ((idx | 63) + 1) & mask;
+    }
+    None
+}
+
+/// Storage of the bucket queue: every bucket has room for `1 << shift`
+/// entries in one flat array, so a push is a store and a length update,
+/// with no capacity check and no call (a possible reallocation in the
+/// relaxation loop made the compiler keep its values on the stack). A full
+/// bucket takes further entries over its own (never another bucket's); the
+/// search checks each bucket's length when it reaches it, and one that
+/// overflowed is undone and redone with four times the room, up to
+/// [`MAX_SHIFT`] and [`MAX_POOL_ENTRIES`]; beyond that the radix heap takes
+/// over. The searches take `shift` as a constant (one copy of the loop per
+/// room size), which frees two of the loop's scarce registers.
+#[derive(Debug)]
+struct BucketPool {
+    /// Entries of bucket `b`: `entries[b << shift..][..lens[b]]`.
+    entries: Vec<(u64, u32)>,
+    lens: Vec<u32>,
+    /// Room per bucket: `1 << shift`; one of 3, 5, 7, 9, 11.
+    shift: u32,
+    /// The room needed exceeded [`MAX_POOL_ENTRIES`]: use the radix heap.
+    exhausted: bool,
+}
+
+/// The bucket queue as one search sees it: the pool's slices and the
+/// search's scalars in one local value, which the compiler keeps in
+/// registers.
+struct Queue<'a, const SHIFT: u32> {
+    entries: &'a mut [(u64, u32)],
+    lens: &'a mut [u32],
+    occupied: &'a mut [u64],
+    inv: f64,
+    mask: usize,
+    tie_tol: f64,
+}
+
+impl<'a, const SHIFT: u32> Queue<'a, SHIFT> {
+    /// Room per bucket, minus one.
+    const CAP_MASK: usize = (1 << SHIFT) - 1;
+
+    fn new(
+        pool: &'a mut BucketPool,
+        occupied: &'a mut [u64],
+        inv: f64,
+        mask: usize,
+        tie_tol: f64,
+    ) -> Self {
+        debug_assert_eq!(pool.shift, SHIFT);
+        Self {
+            entries: &mut pool.entries,
+            lens: &mut pool.lens,
+            occupied,
+            inv,
+            mask,
+            tie_tol,
+        }
+    }
+
+    /// Entries of bucket `b`, the first `len`.
+    fn bucket(&self, b: usize, len: usize) -> &[(u64, u32)] {
+        &self.entries[b << SHIFT..][..len]
+    }
+}
+
+/// Largest bucket pool (entries, 16 bytes each) per thread.
+const MAX_POOL_ENTRIES: usize = 1 << 21;
+/// Largest room per bucket: `1 << MAX_SHIFT` entries.
+const MAX_SHIFT: u32 = 11;
+
+impl BucketPool {
+    fn new(buckets: usize) -> Self {
+        let shift = 3;
+        Self {
+            entries: vec![(0, 0); buckets << shift],
+            lens: vec![0; buckets],
+            shift,
+            exhausted: false,
+        }
+    }
+
+    /// Empties every bucket and gives each four times the room; marks the
+    /// pool exhausted instead if that would exceed [`MAX_SHIFT`] or
+    /// [`MAX_POOL_ENTRIES`].
+    fn grow(&mut self) {
+        self.lens.fill(0);
+        let shift = self.shift + 2;
+        let len = self.lens.len() << shift;
+        if shift > MAX_SHIFT || len > MAX_POOL_ENTRIES {
+            self.exhausted = true;
+            return;
+        }
+        self.shift = shift;
+        self.entries.resize(len, (0, 0));
+    }
 }
 
 /// `round(x)` for `0 <= x < 2^51`, branch-free (no saturating cast).
@@ -449,9 +568,7 @@ struct Scratch {
     /// Nodes in settling order (NetworkX's `S`); `order[0]` is the source.
     order: Vec<u32>,
     radix: RadixHeap,
-    slots: Vec<Vec<(u64, u32)>>,
-    /// Empty vector swapped in for the bucket being processed.
-    spare: Vec<(u64, u32)>,
+    pool: BucketPool,
     /// Order within the current bucket when there are light arcs.
     local: BinaryHeap<Reverse<(u64, u32)>>,
     /// One bit per bucket: set iff the bucket is non-empty.
@@ -472,17 +589,16 @@ struct Scratch {
 impl Scratch {
     fn new(n: usize, strategy: Strategy) -> Self {
         let extra = if strategy == Strategy::Exact { n } else { 0 };
-        let slots = match strategy {
-            Strategy::Buckets { mask, .. } => (0..=mask).map(|_| Vec::new()).collect(),
-            _ => Vec::new(),
+        let buckets = match strategy {
+            Strategy::Buckets { mask, .. } => mask + 1,
+            _ => 0,
         };
-        let occupied = vec![0u64; slots.len().div_ceil(64)];
+        let occupied = vec![0u64; buckets.div_ceil(64)];
         Self {
             st: vec![UNREACHED; n],
             order: Vec::with_capacity(n),
             radix: RadixHeap::new(),
-            slots,
-            spare: Vec::new(),
+            pool: BucketPool::new(buckets),
             local: BinaryHeap::new(),
             occupied,
             fold_tmp: Vec::new(),
@@ -671,61 +787,156 @@ impl Scratch {
     }
 
     /// Same as [`search_radix`](Self::search_radix) with a bucket queue whose
-    /// buckets are final when reached; the relaxation is branch-free.
+    /// buckets are final when reached (or, with light arcs, ordered by a
+    /// small heap); the relaxation is branch-free. A search that fills a
+    /// bucket of the pool is undone and redone with more room.
     fn search_buckets(&mut self, g: &PairGraph, s: u32, inv: f64, mask: usize, light: bool) {
-        if !light {
-            return self.search_dial(g, s, inv, mask);
+        while !self.pool.exhausted {
+            let done = match (light, self.pool.shift) {
+                (false, 3) => self.search_dial_once::<3>(g, s, inv, mask),
+                (false, 5) => self.search_dial_once::<5>(g, s, inv, mask),
+                (false, 7) => self.search_dial_once::<7>(g, s, inv, mask),
+                (false, 9) => self.search_dial_once::<9>(g, s, inv, mask),
+                (false, _) => self.search_dial_once::<MAX_SHIFT>(g, s, inv, mask),
+                (true, 3) => self.search_light_once::<3>(g, s, inv, mask),
+                (true, 5) => self.search_light_once::<5>(g, s, inv, mask),
+                (true, 7) => self.search_light_once::<7>(g, s, inv, mask),
+                (true, 9) => self.search_light_once::<9>(g, s, inv, mask),
+                (true, _) => self.search_light_once::<MAX_SHIFT>(g, s, inv, mask),
+            };
+            if done {
+                return;
+            }
+            // Undo the partial search; `delta` may hold a fold group's
+            // starting values and stays.
+            for w in &mut self.st {
+                w.dist = f64::INFINITY;
+                w.sigma = 0.0;
+            }
+            self.order.clear();
+            self.occupied.fill(0);
+            self.local.clear();
+            self.pool.grow();
         }
+        self.search_radix(g, s);
+    }
+
+    /// Puts the source into bucket 0 of an empty queue.
+    fn start_buckets(&mut self, s: u32) {
+        self.st[s as usize].dist = 0.0;
+        self.st[s as usize].sigma = 1.0;
+        self.pool.entries[0] = (0.0f64.to_bits(), s);
+        self.pool.lens[0] = 1;
+        self.occupied[0] |= 1;
+        self.order.clear();
+        self.order.resize(self.st.len(), 0);
+    }
+
+    /// Dial's algorithm: no arc is shorter than a bucket, so no push lands
+    /// in the bucket being processed, and its entries are read in place and
+    /// in any order. `false` if a bucket ran out of room.
+    fn search_dial_once<const SHIFT: u32>(
+        &mut self,
+        g: &PairGraph,
+        s: u32,
+        inv: f64,
+        mask: usize,
+    ) -> bool {
+        self.start_buckets(s);
         let Self {
             st,
             order,
-            slots,
-            spare,
+            pool,
+            occupied,
+            near_tie,
+            tie_tol,
+            ..
+        } = self;
+        // Slices and locals rather than the vectors in `self`: the compiler
+        // then keeps their pointers and lengths in registers instead of
+        // reloading them after every store.
+        let st: &mut [NodeState] = st;
+        let order_buf: &mut [u32] = order;
+        let q = Queue::<SHIFT>::new(pool, occupied, inv, mask, *tie_tol);
+        let mut gap = f64::INFINITY;
+        let mut settled = 0usize;
+        let mut idx = 0usize;
+        let mut overflow = false;
+        while let Some(found) = next_bucket(q.occupied, idx, mask) {
+            idx = found;
+            q.occupied[idx >> 6] &= !(1u64 << (idx & 63));
+            let len = q.lens[idx] as usize;
+            if len > Queue::<SHIFT>::CAP_MASK {
+                overflow = true;
+                break;
+            }
+            for i in 0..len {
+                let (key, v) = q.entries[(idx << SHIFT) + i];
+                let sv = st[v as usize];
+                if key != sv.dist.to_bits() {
+                    continue; // stale entry
+                }
+                order_buf[settled] = v;
+                settled += 1;
+                for a in g.fwd_arcs(v) {
+                    relax!(st, q, sv, a, gap, SHIFT);
+                }
+            }
+            q.lens[idx] = 0;
+            idx = (idx + 1) & mask;
+        }
+        order.truncate(settled);
+        *near_tie |= gap <= q.tie_tol;
+        !overflow
+    }
+
+    /// The bucket search with light arcs: the current bucket's entries, and
+    /// those that light arcs push into it meanwhile, are taken in order
+    /// through a small heap (a single entry directly). `false` if a bucket
+    /// ran out of room.
+    fn search_light_once<const SHIFT: u32>(
+        &mut self,
+        g: &PairGraph,
+        s: u32,
+        inv: f64,
+        mask: usize,
+    ) -> bool {
+        self.start_buckets(s);
+        let Self {
+            st,
+            order,
+            pool,
             local,
             occupied,
             near_tie,
             tie_tol,
             ..
         } = self;
-        let tie_tol = *tie_tol;
-        st[s as usize].dist = 0.0;
-        st[s as usize].sigma = 1.0;
-        slots[0].push((0.0f64.to_bits(), s));
-        occupied[0] |= 1;
-        let mut live = 1usize;
+        let q = Queue::<SHIFT>::new(pool, occupied, inv, mask, *tie_tol);
+        let mut gap = f64::INFINITY;
+        let mut settled = 0usize;
         let mut cur = 0usize;
-        while live > 0 {
-            // Next non-empty bucket at or after `cur`, cyclically, by the
-            // occupancy bitmap (one bit per bucket).
-            let start = cur & mask;
-            let mut idx = start;
-            let idx = loop {
-                let word = occupied[idx >> 6] & (u64::MAX << (idx & 63));
-                if word != 0 {
-                    break (idx & !63) | word.trailing_zeros() as usize;
-                }
-                idx = ((idx | 63) + 1) & mask;
-            };
-            cur += idx.wrapping_sub(start) & mask;
-            occupied[idx >> 6] &= !(1u64 << (idx & 63));
-            // The bucket's entries; pushes into this same bucket (light arcs
-            // only) collect in the spare vector put in its place.
-            let mut bucket = std::mem::replace(&mut slots[idx], std::mem::take(spare));
-            live -= bucket.len();
-            // Entries are taken straight from the bucket when their order
-            // does not matter (no light arcs, or a single entry); otherwise,
-            // and for entries pushed into this bucket meanwhile, by the heap.
-            let direct = !light || bucket.len() == 1;
-            if !direct {
-                local.extend(bucket.iter().map(|&e| Reverse(e)));
+        let mut overflow = false;
+        'buckets: while let Some(idx) = next_bucket(q.occupied, cur & mask, mask) {
+            cur += idx.wrapping_sub(cur & mask) & mask;
+            q.occupied[idx >> 6] &= !(1u64 << (idx & 63));
+            let len = q.lens[idx] as usize;
+            q.lens[idx] = 0;
+            if len > Queue::<SHIFT>::CAP_MASK {
+                overflow = true;
+                break;
             }
-            let mut next = 0;
+            let mut single = None;
+            if len == 1 {
+                single = Some(q.entries[idx << SHIFT]);
+            } else {
+                local.extend(q.bucket(idx, len).iter().map(|&e| Reverse(e)));
+            }
             loop {
                 let (key, v) = if let Some(Reverse(e)) = local.pop() {
                     e
-                } else if direct && next < bucket.len() {
-                    next += 1;
-                    bucket[next - 1]
+                } else if let Some(e) = single.take() {
+                    e
                 } else {
                     break;
                 };
@@ -733,93 +944,27 @@ impl Scratch {
                 if key != sv.dist.to_bits() {
                     continue; // stale entry
                 }
-                order.push(v);
+                order[settled] = v;
+                settled += 1;
                 for a in g.fwd_arcs(v) {
-                    relax!(
-                        st, slots, occupied, sv, a, inv, mask, tie_tol, near_tie, live
-                    );
+                    relax!(st, q, sv, a, gap, SHIFT);
                 }
-                if light && !slots[idx].is_empty() {
-                    live -= slots[idx].len();
-                    local.extend(slots[idx].drain(..).map(Reverse));
-                    occupied[idx >> 6] &= !(1u64 << (idx & 63));
+                let pushed = q.lens[idx] as usize;
+                if pushed > 0 {
+                    q.lens[idx] = 0;
+                    q.occupied[idx >> 6] &= !(1u64 << (idx & 63));
+                    if pushed > Queue::<SHIFT>::CAP_MASK {
+                        overflow = true;
+                        break 'buckets;
+                    }
+                    local.extend(q.bucket(idx, pushed).iter().map(|&e| Reverse(e)));
                 }
             }
-            bucket.clear();
-            *spare = std::mem::replace(&mut slots[idx], bucket);
             cur += 1;
         }
-    }
-
-    /// [`search_buckets`](Self::search_buckets) without light arcs: no push
-    /// lands in the bucket being processed, so its entries are read in place
-    /// and in any order (Dial's algorithm).
-    fn search_dial(&mut self, g: &PairGraph, s: u32, inv: f64, mask: usize) {
-        let Self {
-            st,
-            order,
-            slots,
-            occupied,
-            near_tie,
-            tie_tol,
-            ..
-        } = self;
-        let tie_tol = *tie_tol;
-        // Slices and a local flag rather than the vectors in `self`: the
-        // compiler then keeps their pointers and lengths in registers instead
-        // of reloading them after every store.
-        let st: &mut [NodeState] = st;
-        let slots: &mut [Vec<(u64, u32)>] = slots;
-        let occupied: &mut [u64] = occupied;
-        let mut tie = false;
-        let near_tie_local = &mut tie;
-        // Lets the compiler drop the bounds checks of `slots[b & mask]`.
-        assert!(slots.len() == mask + 1 && occupied.len() == slots.len().div_ceil(64));
-        st[s as usize].dist = 0.0;
-        st[s as usize].sigma = 1.0;
-        slots[0].push((0.0f64.to_bits(), s));
-        occupied[0] |= 1;
-        let mut live = 1usize;
-        let mut idx = 0usize;
-        while live > 0 {
-            // Next non-empty bucket at or after `idx`, cyclically.
-            let idx_found = loop {
-                let word = occupied[idx >> 6] & (u64::MAX << (idx & 63));
-                if word != 0 {
-                    break (idx & !63) | word.trailing_zeros() as usize;
-                }
-                idx = ((idx | 63) + 1) & mask;
-            };
-            idx = idx_found;
-            occupied[idx >> 6] &= !(1u64 << (idx & 63));
-            let len = slots[idx].len();
-            live -= len;
-            for i in 0..len {
-                let (key, v) = slots[idx][i];
-                let sv = st[v as usize];
-                if key != sv.dist.to_bits() {
-                    continue; // stale entry
-                }
-                order.push(v);
-                for a in g.fwd_arcs(v) {
-                    relax!(
-                        st,
-                        slots,
-                        occupied,
-                        sv,
-                        a,
-                        inv,
-                        mask,
-                        tie_tol,
-                        near_tie_local,
-                        live
-                    );
-                }
-            }
-            slots[idx].clear();
-            idx = (idx + 1) & mask;
-        }
-        *near_tie |= tie;
+        order.truncate(settled);
+        *near_tie |= gap <= q.tie_tol;
+        !overflow
     }
 
     /// Literal transcription of NetworkX's `_single_source_dijkstra_path_basic`
@@ -1355,6 +1500,55 @@ mod tests {
         let plain = betweenness_with(&g, Force::Unfolded);
         assert_close(&folded.edges, &plain.edges);
         assert_close(&folded.nodes, &plain.nodes);
+    }
+
+    /// A star of `leaves` two-way spokes of 1 m: every leaf lands in one
+    /// bucket, so the pool must grow (or give way to the radix heap).
+    fn star(leaves: u32) -> Csr {
+        let mut edges = Vec::new();
+        for v in 1..=leaves {
+            edges.push((0, v, 1.0));
+            edges.push((v, 0, 1.0));
+        }
+        Csr::from_edges(leaves as usize + 1, &edges).unwrap()
+    }
+
+    #[test]
+    fn full_buckets_grow_the_pool_or_give_way_to_the_radix_heap() {
+        // 300 leaves: room for 8, then 32, 128, 512 per bucket.
+        // 3000 leaves: more than MAX_SHIFT allows, so the radix heap.
+        for (leaves, shift, exhausted) in [(300, 9, false), (3000, MAX_SHIFT, true)] {
+            let g = star(leaves);
+            let pg = PairGraph::new(&g);
+            let strategy = pg.strategy();
+            let Strategy::Buckets { inv, mask, light } = strategy else {
+                panic!("{strategy:?}");
+            };
+            for light_arcs in [false, true] {
+                let mut scratch = Scratch::new(pg.n, strategy);
+                let (mut pairs, mut nodes) = (vec![0.0; pg.rev.len()], vec![0.0; pg.n]);
+                let light_strategy = Strategy::Buckets {
+                    inv,
+                    mask,
+                    light: light_arcs || light,
+                };
+                scratch.run(&pg, light_strategy, pg.to_int[0], &mut pairs, &mut nodes);
+                assert_eq!(scratch.pool.shift, shift, "{leaves} leaves");
+                assert_eq!(scratch.pool.exhausted, exhausted, "{leaves} leaves");
+                // The centre's search reaches every leaf over its own spoke.
+                assert_eq!(pairs.iter().filter(|&&p| p == 1.0).count(), leaves as usize);
+                assert!(
+                    scratch
+                        .st
+                        .iter()
+                        .all(|w| w.dist.is_infinite() && w.delta == 0.0)
+                );
+            }
+            let a = betweenness_with(&g, Force::Auto);
+            let b = betweenness_with(&g, Force::Radix);
+            assert_close(&a.edges, &b.edges);
+            assert_close(&a.nodes, &b.nodes);
+        }
     }
 
     #[test]
