@@ -32,9 +32,12 @@
 //! except that a node with a single out-neighbour gets no search of its own:
 //! its dependencies follow from its neighbour's search with other target
 //! weights ([`crate::fold`]; a quarter of the nodes of a street network,
-//! about 1.3x less work). Sampled sources each get their own search.
-//! with per-thread buffers that are reused, so nothing is allocated per
-//! source. Nodes are renumbered internally in breadth-first order for cache
+//! about 1.3x less work). Sampled sources each get their own search. Dead
+//! ends whose only arcs lead to and from one parent ("leaves", a tenth of
+//! the arcs) are left out of every search but their own and added after it,
+//! at their parent's distance plus the arc and with its path count (1.25x).
+//! Searches use per-thread buffers that are reused, so nothing is allocated
+//! per source. Nodes are renumbered internally in breadth-first order for cache
 //! locality. Predecessors are not stored: the accumulation re-scans each
 //! node's incoming node pairs and re-tests `dist[v] + len == dist[w]` with
 //! the same floating-point operation, which gives exactly NetworkX's
@@ -159,6 +162,17 @@ struct PairGraph {
     /// Reverse arcs of each node; the position of an arc is its pair id.
     rev_off: Vec<u32>,
     rev: Vec<Arc>,
+    /// Forward arcs without the arcs into leaves (see [`PairGraph::leaves`]);
+    /// leaves have none.
+    core_off: Vec<u32>,
+    core: Vec<Arc>,
+    /// Dead ends `(leaf, parent, length of parent -> leaf)`: a leaf's only
+    /// arcs are to and from its parent, which has other out-neighbours. A
+    /// search from any other node reaches a leaf only from its parent, last,
+    /// so the fast searches skip leaves and their arcs and add them after
+    /// (a tenth of the arcs of a street network).
+    leaves: Vec<(u32, u32, f64)>,
+    is_leaf: Vec<bool>,
     /// Pair id of each edge if the edge has its pair's minimum length, else `u32::MAX`.
     edge_pair: Vec<u32>,
     /// Number of minimum-length edges of each pair.
@@ -255,6 +269,29 @@ impl PairGraph {
         let min = fwd.iter().map(|a| a.len).fold(f64::INFINITY, f64::min);
         let fast = fwd.is_empty() || (total.is_finite() && min > total * f64::EPSILON);
         let max_len = fwd.iter().map(|a| a.len).fold(0.0, f64::max);
+        let fwd_of = |v: usize| &fwd[fwd_off[v] as usize..fwd_off[v + 1] as usize];
+        let mut is_leaf = vec![false; n];
+        let mut leaves = Vec::new();
+        for x in 0..n {
+            if let ([out], [back]) = (
+                fwd_of(x),
+                &rev[rev_off[x] as usize..rev_off[x + 1] as usize],
+            ) && out.node == back.node
+                && fwd_of(out.node as usize).len() >= 2
+            {
+                is_leaf[x] = true;
+                leaves.push((x as u32, out.node, back.len));
+            }
+        }
+        let mut core_off = Vec::with_capacity(n + 1);
+        let mut core = Vec::with_capacity(fwd.len());
+        core_off.push(0u32);
+        for (v, &leaf) in is_leaf.iter().enumerate() {
+            if !leaf {
+                core.extend(fwd_of(v).iter().filter(|a| !is_leaf[a.node as usize]));
+            }
+            core_off.push(core.len() as u32);
+        }
         Self {
             n,
             to_int,
@@ -262,6 +299,10 @@ impl PairGraph {
             fwd,
             rev_off,
             rev,
+            core_off,
+            core,
+            leaves,
+            is_leaf,
             edge_pair,
             pair_keys,
             fast,
@@ -284,6 +325,22 @@ impl PairGraph {
         })
     }
 
+    /// The arcs a fast search from `s` relaxes: all of them from a leaf,
+    /// else the core arcs (the leaves are added after the search).
+    fn adjacency(&self, s: u32) -> Adjacency<'_> {
+        if self.is_leaf[s as usize] {
+            Adjacency {
+                off: &self.fwd_off,
+                arcs: &self.fwd,
+            }
+        } else {
+            Adjacency {
+                off: &self.core_off,
+                arcs: &self.core,
+            }
+        }
+    }
+
     #[inline]
     fn fwd_arcs(&self, v: u32) -> &[Arc] {
         let v = v as usize;
@@ -294,6 +351,22 @@ impl PairGraph {
     fn rev_range(&self, v: u32) -> std::ops::Range<usize> {
         let v = v as usize;
         self.rev_off[v] as usize..self.rev_off[v + 1] as usize
+    }
+}
+
+/// Forward arcs in compressed-sparse-row form: all of a graph's, or its
+/// core's.
+#[derive(Debug, Clone, Copy)]
+struct Adjacency<'a> {
+    off: &'a [u32],
+    arcs: &'a [Arc],
+}
+
+impl<'a> Adjacency<'a> {
+    #[inline]
+    fn of(&self, v: u32) -> &'a [Arc] {
+        let v = v as usize;
+        &self.arcs[self.off[v] as usize..self.off[v + 1] as usize]
     }
 }
 
@@ -631,11 +704,26 @@ impl Scratch {
         self.reset();
     }
 
-    /// The searches for positive lengths.
+    /// The searches for positive lengths; from a node other than a leaf
+    /// over the core, then the reached leaves appended to `order`.
     fn search_fast(&mut self, g: &PairGraph, strategy: Strategy, s: u32) {
+        let adj = g.adjacency(s);
         match strategy {
-            Strategy::Buckets { inv, mask, light } => self.search_buckets(g, s, inv, mask, light),
-            _ => self.search_radix(g, s),
+            Strategy::Buckets { inv, mask, light } => self.search_buckets(adj, s, inv, mask, light),
+            _ => self.search_radix(adj, s),
+        }
+        if !g.is_leaf[s as usize] {
+            for &(x, u, len) in &g.leaves {
+                let su = self.st[u as usize];
+                if su.dist.is_finite() {
+                    // The same sum as a relaxation of u -> x, so that the
+                    // accumulation finds u as x's predecessor.
+                    let w = &mut self.st[x as usize];
+                    w.dist = su.dist + len;
+                    w.sigma = su.sigma;
+                    self.order.push(x);
+                }
+            }
         }
     }
 
@@ -751,7 +839,7 @@ impl Scratch {
 
     /// Dijkstra with path counting for positive lengths (see [`PairGraph::fast`]):
     /// the pop order among equal distances cannot change the result.
-    fn search_radix(&mut self, g: &PairGraph, s: u32) {
+    fn search_radix(&mut self, g: Adjacency<'_>, s: u32) {
         let Self {
             st,
             order,
@@ -771,7 +859,7 @@ impl Scratch {
                 continue; // stale entry
             }
             order.push(v);
-            for a in g.fwd_arcs(v) {
+            for a in g.of(v) {
                 let nd = sv.dist + a.len;
                 let w = &mut st[a.node as usize];
                 *near_tie |= (nd - w.dist).abs() <= tie_tol;
@@ -790,7 +878,7 @@ impl Scratch {
     /// buckets are final when reached (or, with light arcs, ordered by a
     /// small heap); the relaxation is branch-free. A search that fills a
     /// bucket of the pool is undone and redone with more room.
-    fn search_buckets(&mut self, g: &PairGraph, s: u32, inv: f64, mask: usize, light: bool) {
+    fn search_buckets(&mut self, g: Adjacency<'_>, s: u32, inv: f64, mask: usize, light: bool) {
         while !self.pool.exhausted {
             let done = match (light, self.pool.shift) {
                 (false, 3) => self.search_dial_once::<3>(g, s, inv, mask),
@@ -837,7 +925,7 @@ impl Scratch {
     /// in any order. `false` if a bucket ran out of room.
     fn search_dial_once<const SHIFT: u32>(
         &mut self,
-        g: &PairGraph,
+        g: Adjacency<'_>,
         s: u32,
         inv: f64,
         mask: usize,
@@ -878,7 +966,7 @@ impl Scratch {
                 }
                 order_buf[settled] = v;
                 settled += 1;
-                for a in g.fwd_arcs(v) {
+                for a in g.of(v) {
                     relax!(st, q, sv, a, gap, SHIFT);
                 }
             }
@@ -896,7 +984,7 @@ impl Scratch {
     /// ran out of room.
     fn search_light_once<const SHIFT: u32>(
         &mut self,
-        g: &PairGraph,
+        g: Adjacency<'_>,
         s: u32,
         inv: f64,
         mask: usize,
@@ -946,7 +1034,7 @@ impl Scratch {
                 }
                 order[settled] = v;
                 settled += 1;
-                for a in g.fwd_arcs(v) {
+                for a in g.of(v) {
                     relax!(st, q, sv, a, gap, SHIFT);
                 }
                 let pushed = q.lens[idx] as usize;
@@ -1502,15 +1590,16 @@ mod tests {
         assert_close(&folded.nodes, &plain.nodes);
     }
 
-    /// A star of `leaves` two-way spokes of 1 m: every leaf lands in one
-    /// bucket, so the pool must grow (or give way to the radix heap).
-    fn star(leaves: u32) -> Csr {
+    /// A star of `spokes` two-way spokes of two 1 m segments: the spokes'
+    /// middle nodes all land in one bucket, so the pool must grow (or give
+    /// way to the radix heap).
+    fn star(spokes: u32) -> Csr {
         let mut edges = Vec::new();
-        for v in 1..=leaves {
-            edges.push((0, v, 1.0));
-            edges.push((v, 0, 1.0));
+        for v in 1..=spokes {
+            let end = spokes + v;
+            edges.extend([(0, v, 1.0), (v, 0, 1.0), (v, end, 1.0), (end, v, 1.0)]);
         }
-        Csr::from_edges(leaves as usize + 1, &edges).unwrap()
+        Csr::from_edges(2 * spokes as usize + 1, &edges).unwrap()
     }
 
     #[test]
@@ -1535,7 +1624,9 @@ mod tests {
                 scratch.run(&pg, light_strategy, pg.to_int[0], &mut pairs, &mut nodes);
                 assert_eq!(scratch.pool.shift, shift, "{leaves} leaves");
                 assert_eq!(scratch.pool.exhausted, exhausted, "{leaves} leaves");
-                // The centre's search reaches every leaf over its own spoke.
+                // The centre's search reaches each spoke's two nodes over
+                // the spoke's first segment, its end over the second.
+                assert_eq!(pairs.iter().filter(|&&p| p == 2.0).count(), leaves as usize);
                 assert_eq!(pairs.iter().filter(|&&p| p == 1.0).count(), leaves as usize);
                 assert!(
                     scratch
@@ -1549,6 +1640,51 @@ mod tests {
             assert_close(&a.edges, &b.edges);
             assert_close(&a.nodes, &b.nodes);
         }
+    }
+
+    #[test]
+    fn leaves_are_added_after_the_search_and_searched_from_in_full() {
+        // A street grid with two-way dead ends hung on some of its nodes,
+        // single (leaves) and of two segments (their ends are leaves).
+        let tg = crate::testgraph::street_grid(&crate::testgraph::GridParams::small(), 7);
+        let mut edges = tg.edges.clone();
+        let mut n = tg.n as u32;
+        for (i, at) in (0..tg.n as u32).step_by(5).enumerate() {
+            let len = 3.0 + (i % 7) as f64 * 11.3;
+            edges.extend([(at, n, len), (n, at, len)]);
+            if i % 2 == 0 {
+                edges.extend([(n, n + 1, 0.7 * len), (n + 1, n, 0.7 * len)]);
+                n += 1;
+            }
+            n += 1;
+        }
+        let g = Csr::from_edges(n as usize, &edges).unwrap();
+        let pg = PairGraph::new(&g);
+        assert!(pg.leaves.len() > 10, "{} leaves", pg.leaves.len());
+        assert_eq!(pg.core.len() + 2 * pg.leaves.len(), pg.fwd.len());
+        let a = betweenness_with(&g, Force::Auto);
+        for other in [
+            betweenness_with(&g, Force::Unfolded),
+            betweenness_with(&g, Force::Exact),
+            betweenness_with(&g, Force::Radix),
+            betweenness_with(&g, Force::Light),
+        ] {
+            assert_close(&a.edges, &other.edges);
+            assert_close(&a.nodes, &other.nodes);
+        }
+        // Sampled sources, leaves among them, against the NetworkX-order search.
+        let is_leaf = |s: u32| pg.is_leaf[pg.to_int[s as usize] as usize];
+        let mut sources: Vec<u32> = (0..n).filter(|&s| is_leaf(s)).step_by(2).collect();
+        sources.extend((0..n).filter(|&s| !is_leaf(s)).step_by(7));
+        sources.sort_unstable();
+        let fast = betweenness_from_sources(&g, &sources);
+        let exact = finish(
+            &pg,
+            raw_sums(&pg, &sources, Strategy::Exact),
+            Some(&sources),
+        );
+        assert_close(&fast.edges, &exact.edges);
+        assert_close(&fast.nodes, &exact.nodes);
     }
 
     #[test]
