@@ -31,11 +31,12 @@
 //! Brandes' algorithm from every source, in parallel over sources (rayon),
 //! except that a node with a single out-neighbour gets no search of its own:
 //! its dependencies follow from its neighbour's search with other target
-//! weights ([`crate::fold`]; a quarter of the nodes of a street network,
-//! about 1.3x less work). Sampled sources each get their own search. Dead
-//! ends whose only arcs lead to and from one parent ("leaves", a tenth of
-//! the arcs) are left out of every search but their own and added after it,
-//! at their parent's distance plus the arc and with its path count (1.25x).
+//! weights (`fold.rs`; a quarter of the nodes of a street network,
+//! about 1.3x less work). Sampled sources each get their own search.
+//! Dead-end trees (two-way, hanging from one node; a tenth of the arcs) are
+//! left out of the searches from outside them and added after each, every
+//! node at its parent's distance plus the arc and with its path count
+//! (1.25x).
 //! Searches use per-thread buffers that are reused, so nothing is allocated
 //! per source. Nodes are renumbered internally in breadth-first order for cache
 //! locality. Predecessors are not stored: the accumulation re-scans each
@@ -166,11 +167,11 @@ struct PairGraph {
     /// leaves have none.
     core_off: Vec<u32>,
     core: Vec<Arc>,
-    /// Dead ends `(leaf, parent, length of parent -> leaf)`: a leaf's only
-    /// arcs are to and from its parent, which has other out-neighbours. A
-    /// search from any other node reaches a leaf only from its parent, last,
-    /// so the fast searches skip leaves and their arcs and add them after
-    /// (a tenth of the arcs of a street network).
+    /// Dead-end trees as `(leaf, parent, length of parent -> leaf)`, parents
+    /// first: a leaf's only arcs, apart from those to its own subtree, are
+    /// to and from its parent. A search from outside a tree reaches the tree
+    /// only through its root's parent, so the fast searches leave trees out
+    /// and add them after (a tenth of the arcs of a street network).
     leaves: Vec<(u32, u32, f64)>,
     is_leaf: Vec<bool>,
     /// Pair id of each edge if the edge has its pair's minimum length, else `u32::MAX`.
@@ -270,19 +271,40 @@ impl PairGraph {
         let fast = fwd.is_empty() || (total.is_finite() && min > total * f64::EPSILON);
         let max_len = fwd.iter().map(|a| a.len).fold(0.0, f64::max);
         let fwd_of = |v: usize| &fwd[fwd_off[v] as usize..fwd_off[v + 1] as usize];
+        let rev_of = |v: usize| &rev[rev_off[v] as usize..rev_off[v + 1] as usize];
+        // Strip dead-end trees leaf by leaf: a node whose only arcs, apart
+        // from those to stripped nodes, are one to and one from the same
+        // parent, where the parent keeps another out-neighbour. A stripped
+        // node's parent is looked at again (a worklist, not sweeps: a long
+        // path numbered against its direction would take a sweep per node).
         let mut is_leaf = vec![false; n];
-        let mut leaves = Vec::new();
-        for x in 0..n {
-            if let ([out], [back]) = (
-                fwd_of(x),
-                &rev[rev_off[x] as usize..rev_off[x + 1] as usize],
-            ) && out.node == back.node
-                && fwd_of(out.node as usize).len() >= 2
+        let mut stripped = Vec::new();
+        let mut work: Vec<u32> = (0..n as u32).rev().collect();
+        while let Some(x) = work.pop() {
+            let x = x as usize;
+            if is_leaf[x] {
+                continue;
+            }
+            let mut out = fwd_of(x).iter().filter(|a| !is_leaf[a.node as usize]);
+            let mut back = rev_of(x).iter().filter(|a| !is_leaf[a.node as usize]);
+            if let (Some(o), None, Some(b), None) =
+                (out.next(), out.next(), back.next(), back.next())
+                && o.node == b.node
+                && o.node as usize != x
+                && fwd_of(o.node as usize)
+                    .iter()
+                    .filter(|a| !is_leaf[a.node as usize])
+                    .count()
+                    >= 2
             {
                 is_leaf[x] = true;
-                leaves.push((x as u32, out.node, back.len));
+                stripped.push((x as u32, o.node, b.len));
+                work.push(o.node);
             }
         }
+        // Parents before children, for adding them after a search.
+        stripped.reverse();
+        let leaves = stripped;
         let mut core_off = Vec::with_capacity(n + 1);
         let mut core = Vec::with_capacity(fwd.len());
         core_off.push(0u32);
@@ -1590,24 +1612,24 @@ mod tests {
         assert_close(&folded.nodes, &plain.nodes);
     }
 
-    /// A star of `spokes` two-way spokes of two 1 m segments: the spokes'
-    /// middle nodes all land in one bucket, so the pool must grow (or give
-    /// way to the radix heap).
-    fn star(spokes: u32) -> Csr {
+    /// A wheel: `spokes` two-way spokes of 1 m from a hub, their ends on a
+    /// two-way rim of 1 m segments. All ends land in one bucket, so the
+    /// pool must grow (or give way to the radix heap).
+    fn wheel(spokes: u32) -> Csr {
         let mut edges = Vec::new();
         for v in 1..=spokes {
-            let end = spokes + v;
-            edges.extend([(0, v, 1.0), (v, 0, 1.0), (v, end, 1.0), (end, v, 1.0)]);
+            let next = v % spokes + 1;
+            edges.extend([(0, v, 1.0), (v, 0, 1.0), (v, next, 1.0), (next, v, 1.0)]);
         }
-        Csr::from_edges(2 * spokes as usize + 1, &edges).unwrap()
+        Csr::from_edges(spokes as usize + 1, &edges).unwrap()
     }
 
     #[test]
     fn full_buckets_grow_the_pool_or_give_way_to_the_radix_heap() {
-        // 300 leaves: room for 8, then 32, 128, 512 per bucket.
-        // 3000 leaves: more than MAX_SHIFT allows, so the radix heap.
-        for (leaves, shift, exhausted) in [(300, 9, false), (3000, MAX_SHIFT, true)] {
-            let g = star(leaves);
+        // 300 spokes: room for 8, then 32, 128, 512 per bucket.
+        // 3000 spokes: more than MAX_SHIFT allows, so the radix heap.
+        for (spokes, shift, exhausted) in [(300, 9, false), (3000, MAX_SHIFT, true)] {
+            let g = wheel(spokes);
             let pg = PairGraph::new(&g);
             let strategy = pg.strategy();
             let Strategy::Buckets { inv, mask, light } = strategy else {
@@ -1622,12 +1644,14 @@ mod tests {
                     light: light_arcs || light,
                 };
                 scratch.run(&pg, light_strategy, pg.to_int[0], &mut pairs, &mut nodes);
-                assert_eq!(scratch.pool.shift, shift, "{leaves} leaves");
-                assert_eq!(scratch.pool.exhausted, exhausted, "{leaves} leaves");
-                // The centre's search reaches each spoke's two nodes over
-                // the spoke's first segment, its end over the second.
-                assert_eq!(pairs.iter().filter(|&&p| p == 2.0).count(), leaves as usize);
-                assert_eq!(pairs.iter().filter(|&&p| p == 1.0).count(), leaves as usize);
+                assert_eq!(scratch.pool.shift, shift, "{spokes} spokes");
+                assert_eq!(scratch.pool.exhausted, exhausted, "{spokes} spokes");
+                // The hub's search reaches each end over its spoke.
+                assert_eq!(pairs.iter().filter(|&&p| p == 1.0).count(), spokes as usize);
+                assert_eq!(
+                    pairs.iter().filter(|&&p| p == 0.0).count(),
+                    3 * spokes as usize
+                );
                 assert!(
                     scratch
                         .st
@@ -1672,6 +1696,24 @@ mod tests {
             assert_close(&a.edges, &other.edges);
             assert_close(&a.nodes, &other.nodes);
         }
+        // A two-way path is one deep tree from each end, down to the two
+        // nodes that keep each other.
+        let path: Vec<(u32, u32, f64)> = (0..399u32)
+            .flat_map(|v| {
+                [
+                    (v, v + 1, 1.0 + f64::from(v % 3)),
+                    (v + 1, v, 1.0 + f64::from(v % 3)),
+                ]
+            })
+            .collect();
+        let g_path = Csr::from_edges(400, &path).unwrap();
+        assert_eq!(PairGraph::new(&g_path).leaves.len(), 398);
+        let (a, b) = (
+            betweenness(&g_path),
+            betweenness_with(&g_path, Force::Exact),
+        );
+        assert_close(&a.edges, &b.edges);
+        assert_close(&a.nodes, &b.nodes);
         // Sampled sources, leaves among them, against the NetworkX-order search.
         let is_leaf = |s: u32| pg.is_leaf[pg.to_int[s as usize] as usize];
         let mut sources: Vec<u32> = (0..n).filter(|&s| is_leaf(s)).step_by(2).collect();
