@@ -163,17 +163,17 @@ struct PairGraph {
     /// Reverse arcs of each node; the position of an arc is its pair id.
     rev_off: Vec<u32>,
     rev: Vec<Arc>,
-    /// Forward arcs without the arcs into leaves (see [`PairGraph::leaves`]);
-    /// leaves have none.
+    /// Forward arcs without the arcs into dead-end trees (see
+    /// [`PairGraph::tree_nodes`]); tree nodes have none.
     core_off: Vec<u32>,
     core: Vec<Arc>,
-    /// Dead-end trees as `(leaf, parent, length of parent -> leaf)`, parents
-    /// first: a leaf's only arcs, apart from those to its own subtree, are
-    /// to and from its parent. A search from outside a tree reaches the tree
+    /// Dead-end trees as `(node, parent, length of parent -> node)`, parents
+    /// first: a tree node's only arcs, apart from those to its own subtree,
+    /// are to and from its parent. A search from outside a tree reaches the tree
     /// only through its root's parent, so the fast searches leave trees out
     /// and add them after (a tenth of the arcs of a street network).
-    leaves: Vec<(u32, u32, f64)>,
-    is_leaf: Vec<bool>,
+    tree_nodes: Vec<(u32, u32, f64)>,
+    in_tree: Vec<bool>,
     /// Pair id of each edge if the edge has its pair's minimum length, else `u32::MAX`.
     edge_pair: Vec<u32>,
     /// Number of minimum-length edges of each pair.
@@ -277,40 +277,40 @@ impl PairGraph {
         // parent, where the parent keeps another out-neighbour. A stripped
         // node's parent is looked at again (a worklist, not sweeps: a long
         // path numbered against its direction would take a sweep per node).
-        let mut is_leaf = vec![false; n];
+        let mut in_tree = vec![false; n];
         let mut stripped = Vec::new();
         let mut work: Vec<u32> = (0..n as u32).rev().collect();
         while let Some(x) = work.pop() {
             let x = x as usize;
-            if is_leaf[x] {
+            if in_tree[x] {
                 continue;
             }
-            let mut out = fwd_of(x).iter().filter(|a| !is_leaf[a.node as usize]);
-            let mut back = rev_of(x).iter().filter(|a| !is_leaf[a.node as usize]);
+            let mut out = fwd_of(x).iter().filter(|a| !in_tree[a.node as usize]);
+            let mut back = rev_of(x).iter().filter(|a| !in_tree[a.node as usize]);
             if let (Some(o), None, Some(b), None) =
                 (out.next(), out.next(), back.next(), back.next())
                 && o.node == b.node
                 && o.node as usize != x
                 && fwd_of(o.node as usize)
                     .iter()
-                    .filter(|a| !is_leaf[a.node as usize])
+                    .filter(|a| !in_tree[a.node as usize])
                     .count()
                     >= 2
             {
-                is_leaf[x] = true;
+                in_tree[x] = true;
                 stripped.push((x as u32, o.node, b.len));
                 work.push(o.node);
             }
         }
         // Parents before children, for adding them after a search.
         stripped.reverse();
-        let leaves = stripped;
+        let tree_nodes = stripped;
         let mut core_off = Vec::with_capacity(n + 1);
         let mut core = Vec::with_capacity(fwd.len());
         core_off.push(0u32);
-        for (v, &leaf) in is_leaf.iter().enumerate() {
-            if !leaf {
-                core.extend(fwd_of(v).iter().filter(|a| !is_leaf[a.node as usize]));
+        for (v, &tree) in in_tree.iter().enumerate() {
+            if !tree {
+                core.extend(fwd_of(v).iter().filter(|a| !in_tree[a.node as usize]));
             }
             core_off.push(core.len() as u32);
         }
@@ -323,8 +323,8 @@ impl PairGraph {
             rev,
             core_off,
             core,
-            leaves,
-            is_leaf,
+            tree_nodes,
+            in_tree,
             edge_pair,
             pair_keys,
             fast,
@@ -347,10 +347,10 @@ impl PairGraph {
         })
     }
 
-    /// The arcs a fast search from `s` relaxes: all of them from a leaf,
-    /// else the core arcs (the leaves are added after the search).
+    /// The arcs a fast search from `s` relaxes: all of them from a tree
+    /// node, else the core arcs (the trees are added after the search).
     fn adjacency(&self, s: u32) -> Adjacency<'_> {
-        if self.is_leaf[s as usize] {
+        if self.in_tree[s as usize] {
             Adjacency {
                 off: &self.fwd_off,
                 arcs: &self.fwd,
@@ -507,11 +507,10 @@ const UNREACHED: NodeState = NodeState {
 /// grows only if it improves the head. Counts ties into `sigma` and keeps
 /// the smallest gap between two candidate distances of a node in `$gap`
 /// (a float minimum keeps the check off the general registers, which the
-/// loop has too few of). A bucket that is
-/// full wraps around onto its own entries; the search notices when it
-/// reaches that bucket (see [`BucketPool`]). A macro rather than a
-/// function: as a function (even `inline(always)`) the Dial loop ran some
-/// 10 % slower.
+/// loop has too few of). A bucket that is full wraps around onto its own
+/// entries; the search notices when it reaches that bucket (see
+/// [`BucketPool`]). A macro rather than a function: as a function (even
+/// `inline(always)`) the Dial loop ran some 10 % slower.
 macro_rules! relax {
     ($st:ident, $q:ident, $sv:ident, $a:ident, $gap:ident, $shift:ident) => {{
         let nd = $sv.dist + $a.len;
@@ -726,16 +725,16 @@ impl Scratch {
         self.reset();
     }
 
-    /// The searches for positive lengths; from a node other than a leaf
-    /// over the core, then the reached leaves appended to `order`.
+    /// The searches for positive lengths; from a node outside the dead-end
+    /// trees over the core, then the reached tree nodes appended to `order`.
     fn search_fast(&mut self, g: &PairGraph, strategy: Strategy, s: u32) {
         let adj = g.adjacency(s);
         match strategy {
             Strategy::Buckets { inv, mask, light } => self.search_buckets(adj, s, inv, mask, light),
             _ => self.search_radix(adj, s),
         }
-        if !g.is_leaf[s as usize] {
-            for &(x, u, len) in &g.leaves {
+        if !g.in_tree[s as usize] {
+            for &(x, u, len) in &g.tree_nodes {
                 let su = self.st[u as usize];
                 if su.dist.is_finite() {
                     // The same sum as a relaxation of u -> x, so that the
@@ -1667,7 +1666,7 @@ mod tests {
     }
 
     #[test]
-    fn leaves_are_added_after_the_search_and_searched_from_in_full() {
+    fn dead_end_trees_are_added_after_the_search_and_searched_from_in_full() {
         // A street grid with two-way dead ends hung on some of its nodes,
         // single (leaves) and of two segments (their ends are leaves).
         let tg = crate::testgraph::street_grid(&crate::testgraph::GridParams::small(), 7);
@@ -1684,8 +1683,12 @@ mod tests {
         }
         let g = Csr::from_edges(n as usize, &edges).unwrap();
         let pg = PairGraph::new(&g);
-        assert!(pg.leaves.len() > 10, "{} leaves", pg.leaves.len());
-        assert_eq!(pg.core.len() + 2 * pg.leaves.len(), pg.fwd.len());
+        assert!(
+            pg.tree_nodes.len() > 10,
+            "{} tree nodes",
+            pg.tree_nodes.len()
+        );
+        assert_eq!(pg.core.len() + 2 * pg.tree_nodes.len(), pg.fwd.len());
         let a = betweenness_with(&g, Force::Auto);
         for other in [
             betweenness_with(&g, Force::Unfolded),
@@ -1707,17 +1710,17 @@ mod tests {
             })
             .collect();
         let g_path = Csr::from_edges(400, &path).unwrap();
-        assert_eq!(PairGraph::new(&g_path).leaves.len(), 398);
+        assert_eq!(PairGraph::new(&g_path).tree_nodes.len(), 398);
         let (a, b) = (
             betweenness(&g_path),
             betweenness_with(&g_path, Force::Exact),
         );
         assert_close(&a.edges, &b.edges);
         assert_close(&a.nodes, &b.nodes);
-        // Sampled sources, leaves among them, against the NetworkX-order search.
-        let is_leaf = |s: u32| pg.is_leaf[pg.to_int[s as usize] as usize];
-        let mut sources: Vec<u32> = (0..n).filter(|&s| is_leaf(s)).step_by(2).collect();
-        sources.extend((0..n).filter(|&s| !is_leaf(s)).step_by(7));
+        // Sampled sources, tree nodes among them, against the NetworkX-order search.
+        let in_tree = |s: u32| pg.in_tree[pg.to_int[s as usize] as usize];
+        let mut sources: Vec<u32> = (0..n).filter(|&s| in_tree(s)).step_by(2).collect();
+        sources.extend((0..n).filter(|&s| !in_tree(s)).step_by(7));
         sources.sort_unstable();
         let fast = betweenness_from_sources(&g, &sources);
         let exact = finish(
