@@ -270,68 +270,76 @@ impl PairGraph {
         let min = fwd.iter().map(|a| a.len).fold(f64::INFINITY, f64::min);
         let fast = fwd.is_empty() || (total.is_finite() && min > total * f64::EPSILON);
         let max_len = fwd.iter().map(|a| a.len).fold(0.0, f64::max);
-        let fwd_of = |v: usize| &fwd[fwd_off[v] as usize..fwd_off[v + 1] as usize];
-        let rev_of = |v: usize| &rev[rev_off[v] as usize..rev_off[v + 1] as usize];
-        // Strip dead-end trees leaf by leaf: a node whose only arcs, apart
-        // from those to stripped nodes, are one to and one from the same
-        // parent, where the parent keeps another out-neighbour. A stripped
-        // node's parent is looked at again (a worklist, not sweeps: a long
-        // path numbered against its direction would take a sweep per node).
-        let mut in_tree = vec![false; n];
-        let mut stripped = Vec::new();
-        let mut work: Vec<u32> = (0..n as u32).rev().collect();
-        while let Some(x) = work.pop() {
-            let x = x as usize;
-            if in_tree[x] {
-                continue;
-            }
-            let mut out = fwd_of(x).iter().filter(|a| !in_tree[a.node as usize]);
-            let mut back = rev_of(x).iter().filter(|a| !in_tree[a.node as usize]);
-            if let (Some(o), None, Some(b), None) =
-                (out.next(), out.next(), back.next(), back.next())
-                && o.node == b.node
-                && o.node as usize != x
-                && fwd_of(o.node as usize)
-                    .iter()
-                    .filter(|a| !in_tree[a.node as usize])
-                    .count()
-                    >= 2
-            {
-                in_tree[x] = true;
-                stripped.push((x as u32, o.node, b.len));
-                work.push(o.node);
-            }
-        }
-        // Parents before children, for adding them after a search.
-        stripped.reverse();
-        let tree_nodes = stripped;
-        let mut core_off = Vec::with_capacity(n + 1);
-        let mut core = Vec::with_capacity(fwd.len());
-        core_off.push(0u32);
-        for (v, &tree) in in_tree.iter().enumerate() {
-            if !tree {
-                core.extend(fwd_of(v).iter().filter(|a| !in_tree[a.node as usize]));
-            }
-            core_off.push(core.len() as u32);
-        }
-        Self {
+        let mut pg = Self {
             n,
             to_int,
             fwd_off,
             fwd,
             rev_off,
             rev,
-            core_off,
-            core,
-            tree_nodes,
-            in_tree,
+            core_off: Vec::new(),
+            core: Vec::new(),
+            tree_nodes: Vec::new(),
+            in_tree: Vec::new(),
             edge_pair,
             pair_keys,
             fast,
             min_len: min,
             max_len,
             tie_tol: total * 1e-11,
+        };
+        (pg.in_tree, pg.tree_nodes) = pg.dead_end_trees();
+        (pg.core_off, pg.core) = pg.core_arcs();
+        pg
+    }
+
+    /// Strips dead-end trees leaf by leaf: a node whose only arcs, apart
+    /// from those to stripped nodes, are one to and one from the same
+    /// parent, where the parent keeps another out-neighbour. A stripped
+    /// node's parent is looked at again (a worklist, not sweeps: a long path
+    /// numbered against its direction would take a sweep per node). Returns
+    /// [`PairGraph::in_tree`] and [`PairGraph::tree_nodes`].
+    fn dead_end_trees(&self) -> (Vec<bool>, Vec<(u32, u32, f64)>) {
+        let mut in_tree = vec![false; self.n];
+        let mut stripped = Vec::new();
+        let mut work: Vec<u32> = (0..self.n as u32).rev().collect();
+        while let Some(x) = work.pop() {
+            if in_tree[x as usize] {
+                continue;
+            }
+            let kept = |a: &&Arc| !in_tree[a.node as usize];
+            let mut out = self.fwd_arcs(x).iter().filter(kept);
+            let mut back = self.rev[self.rev_range(x)].iter().filter(kept);
+            if let (Some(o), None, Some(b), None) =
+                (out.next(), out.next(), back.next(), back.next())
+                && o.node == b.node
+                && o.node != x
+                && self.fwd_arcs(o.node).iter().filter(kept).count() >= 2
+            {
+                in_tree[x as usize] = true;
+                stripped.push((x, o.node, b.len));
+                work.push(o.node);
+            }
         }
+        // Parents before children, for adding them after a search.
+        stripped.reverse();
+        (in_tree, stripped)
+    }
+
+    /// [`PairGraph::core_off`] and [`PairGraph::core`]: the forward arcs
+    /// between nodes outside the dead-end trees.
+    fn core_arcs(&self) -> (Vec<u32>, Vec<Arc>) {
+        let mut core_off = Vec::with_capacity(self.n + 1);
+        let mut core = Vec::with_capacity(self.fwd.len());
+        core_off.push(0u32);
+        for v in 0..self.n as u32 {
+            if !self.in_tree[v as usize] {
+                let arcs = self.fwd_arcs(v).iter();
+                core.extend(arcs.filter(|a| !self.in_tree[a.node as usize]));
+            }
+            core_off.push(core.len() as u32);
+        }
+        (core_off, core)
     }
 
     /// Fold groups of the nodes with a single out-neighbour (see
@@ -347,18 +355,18 @@ impl PairGraph {
         })
     }
 
-    /// The arcs a fast search from `s` relaxes: all of them from a tree
-    /// node, else the core arcs (the trees are added after the search).
-    fn adjacency(&self, s: u32) -> Adjacency<'_> {
-        if self.in_tree[s as usize] {
-            Adjacency {
-                off: &self.fwd_off,
-                arcs: &self.fwd,
-            }
-        } else {
+    /// The arcs a fast search relaxes: the core arcs when it starts outside
+    /// the dead-end trees (they are added after the search), else all.
+    fn adjacency(&self, from_core: bool) -> Adjacency<'_> {
+        if from_core {
             Adjacency {
                 off: &self.core_off,
                 arcs: &self.core,
+            }
+        } else {
+            Adjacency {
+                off: &self.fwd_off,
+                arcs: &self.fwd,
             }
         }
     }
@@ -523,8 +531,10 @@ macro_rules! relax {
         // improved: sigma = sv; tie: sigma += sv; else unchanged.
         w.sigma = keep_if(!improved, w.sigma) + keep_if(counts, $sv.sigma);
         w.dist = if improved { nd } else { w.dist };
-        // Indices masked by their slice's length (a power of two) rather
-        // than bounds-checked: the same values, fewer registers.
+        // The pool and bitmap indices are masked by their slice's length (a
+        // power of two) rather than bounds-checked: the same values, fewer
+        // registers. `b` keeps its check: masked by `lens.len()`, LLVM made
+        // the relaxation branch on `improved` (15-20 % slower).
         let b = round_small(nd * $q.inv) & $q.mask;
         let len = $q.lens[b] as usize;
         let at = ((b << $shift) | (len & ((1usize << $shift) - 1))) & ($q.entries.len() - 1);
@@ -728,12 +738,13 @@ impl Scratch {
     /// The searches for positive lengths; from a node outside the dead-end
     /// trees over the core, then the reached tree nodes appended to `order`.
     fn search_fast(&mut self, g: &PairGraph, strategy: Strategy, s: u32) {
-        let adj = g.adjacency(s);
+        let from_core = !g.in_tree[s as usize];
+        let adj = g.adjacency(from_core);
         match strategy {
             Strategy::Buckets { inv, mask, light } => self.search_buckets(adj, s, inv, mask, light),
             _ => self.search_radix(adj, s),
         }
-        if !g.in_tree[s as usize] {
+        if from_core {
             for &(x, u, len) in &g.tree_nodes {
                 let su = self.st[u as usize];
                 if su.dist.is_finite() {
