@@ -47,10 +47,11 @@
 //! * If all lengths are positive and not negligible against the total length
 //!   (the normal case for streets), the order in which equal distances are
 //!   settled cannot change the result, and the search uses a bucket queue
-//!   with an occupancy bitmap and branch-free relaxation; the buckets live
-//!   in one preallocated pool, so the relaxation loop has no capacity check
-//!   and no call (a bucket that fills up makes the search start over with
-//!   more room). Buckets are
+//!   with an occupancy bitmap and branch-free relaxation; the 8,192 buckets
+//!   live in one preallocated pool of node ids with a fixed room per bucket,
+//!   so the relaxation loop has no capacity check, no call and no bounds
+//!   check on the queue (a bucket that fills up makes the search start over
+//!   with more room). Buckets are
 //!   slightly narrower than the shortest edge, so a bucket's nodes are final
 //!   when it is reached, unless that needs more than 8,192 buckets; then
 //!   buckets are 1/8,189 of the longest edge and the few shorter ("light")
@@ -408,17 +409,13 @@ enum Strategy {
     /// Positive lengths, monotone radix heap.
     Radix,
     /// Positive lengths, bucket queue (Dial): `bucket(d) = round(d * inv)`,
-    /// `mask + 1` cyclic buckets. Without `light` arcs the bucket width is a
+    /// [`BUCKETS`] cyclic buckets. Without `light` arcs the bucket width is a
     /// hair below the minimum length, so a bucket's nodes are final when it
     /// is reached and are taken in any order. With `light` arcs (shorter
     /// than a bucket) the current bucket is ordered by a small binary heap
     /// that also takes the pushes landing in it.
-    Buckets { inv: f64, mask: usize, light: bool },
+    Buckets { inv: f64, light: bool },
 }
-
-/// Bucket count above which [`Strategy::Buckets`] uses wider buckets with
-/// light arcs rather than more buckets.
-const MAX_BUCKETS: usize = 1 << 13;
 
 impl PairGraph {
     fn strategy(&self) -> Strategy {
@@ -433,11 +430,10 @@ impl PairGraph {
         // needs too many buckets, wider buckets and light arcs.
         let mut inv = (1.0 + 1e-6) / self.min_len;
         let mut light = false;
-        if (self.max_len * inv).ceil() + 3.0 > MAX_BUCKETS as f64 {
-            inv = (MAX_BUCKETS - 3) as f64 / self.max_len;
+        if (self.max_len * inv).ceil() + 3.0 > BUCKETS as f64 {
+            inv = (BUCKETS - 3) as f64 / self.max_len;
             light = true;
         }
-        let span = (self.max_len * inv).ceil() + 3.0;
         // Empty buckets are skipped 64 at a time through the occupancy
         // bitmap; the queue pays off while the number of bitmap words a search
         // sweeps (about a cycle each) stays within some 16 per node. Estimate
@@ -451,11 +447,7 @@ impl PairGraph {
         if far * inv / 64.0 > 16.0 * self.n as f64 || total * inv >= (1u64 << 50) as f64 {
             return Strategy::Radix;
         }
-        Strategy::Buckets {
-            inv,
-            mask: (span as usize).next_power_of_two() - 1,
-            light,
-        }
+        Strategy::Buckets { inv, light }
     }
 
     /// Largest finite shortest-path distance from `s` (plain Dijkstra).
@@ -501,154 +493,153 @@ struct NodeState {
     sigma: f64,
     /// Brandes dependency (NetworkX's `delta`).
     delta: f64,
+    /// Settled by the bucket searches: its later queue entries are stale.
+    settled: bool,
 }
 
 const UNREACHED: NodeState = NodeState {
     dist: f64::INFINITY,
     sigma: 0.0,
     delta: 0.0,
+    settled: false,
 };
 
+/// Buckets of the cyclic bucket queue. A fixed number, so that bucket
+/// indices are masked by a constant and every queue array has a length the
+/// compiler knows: the relaxation has no bounds check on them and keeps no
+/// lengths or masks in its scarce registers.
+const BUCKETS: usize = 1 << 13;
+/// Words of the bucket occupancy bitmap.
+const WORDS: usize = BUCKETS / 64;
+
 /// Relaxes arc `$a` out of a settled node with state `$sv` into the bucket
-/// queue `$q` (`bucket(d) = round(d * inv) & mask`), branch-free: the entry
-/// is always written after the bucket's last one, and the bucket's length
-/// grows only if it improves the head. Counts ties into `sigma` and keeps
-/// the smallest gap between two candidate distances of a node in `$gap`
-/// (a float minimum keeps the check off the general registers, which the
-/// loop has too few of). A bucket that is full wraps around onto its own
-/// entries; the search notices when it reaches that bucket (see
-/// [`BucketPool`]). A macro rather than a function: as a function (even
-/// `inline(always)`) the Dial loop ran some 10 % slower.
+/// queue `$q` (`bucket(d) = round(d * inv) mod BUCKETS`), branch-free: the
+/// node is always written after the bucket's last entry, and the bucket's
+/// length grows only if it improves the head. Counts ties into `sigma`; if
+/// `$ties`, keeps the smallest gap between two candidate distances of a node
+/// in `$gap` (a float minimum keeps the check off the general registers).
+/// A bucket that is full wraps around onto its own entries; the search
+/// notices when it reaches that bucket (see [`BucketPool`]). A macro rather
+/// than a function: as a function (even `inline(always)`) the Dial loop ran
+/// some 10 % slower.
 macro_rules! relax {
-    ($st:ident, $q:ident, $sv:ident, $a:ident, $gap:ident, $shift:ident) => {{
+    ($st:ident, $q:ident, $sv:ident, $a:ident, $gap:ident, $cap:ident, $ties:ident) => {{
         let nd = $sv.dist + $a.len;
         let w = &mut $st[$a.node as usize];
-        let d = (nd - w.dist).abs();
-        // Not `f64::min`, whose NaN handling costs instructions (no NaN here).
-        $gap = if d < $gap { d } else { $gap };
+        if $ties {
+            let d = (nd - w.dist).abs();
+            // Not `f64::min`, whose NaN handling costs instructions (no NaN here).
+            $gap = if d < $gap { d } else { $gap };
+        }
         let improved = nd < w.dist;
         let counts = improved | (nd == w.dist);
-        // improved: sigma = sv; tie: sigma += sv; else unchanged.
-        w.sigma = keep_if(!improved, w.sigma) + keep_if(counts, $sv.sigma);
-        w.dist = if improved { nd } else { w.dist };
-        // The pool and bitmap indices are masked by their slice's length (a
-        // power of two) rather than bounds-checked: the same values, fewer
-        // registers. `b` keeps its check: masked by `lens.len()`, LLVM made
-        // the relaxation branch on `improved` (15-20 % slower).
-        let b = round_small(nd * $q.inv) & $q.mask;
+        // improved: sigma = sv; tie: sigma += sv; else unchanged. `improved`
+        // is a coin toss, so no branch on it: the old count is kept by a
+        // multiplication with 0 or 1, which the compiler cannot turn into a
+        // branch as it did a select or mask (twice the mispredictions).
+        let kept = w.sigma * f64::from(u8::from(!improved));
+        w.sigma = kept + keep_if(counts, $sv.sigma);
+        w.dist = std::hint::select_unpredictable(improved, nd, w.dist);
+        let b = round_small(nd * $q.inv) & (BUCKETS - 1);
         let len = $q.lens[b] as usize;
-        let at = ((b << $shift) | (len & ((1usize << $shift) - 1))) & ($q.entries.len() - 1);
-        $q.entries[at] = (nd.to_bits(), $a.node);
+        $q.entries[b][len & ($cap - 1)] = $a.node;
         $q.lens[b] = (len + usize::from(improved)) as u32;
-        $q.occupied[(b >> 6) & ($q.occupied.len() - 1)] |= u64::from(improved) << (b & 63);
+        $q.occupied[b >> 6] |= u64::from(improved) << (b & 63);
     }};
 }
 
 /// First non-empty bucket at or after `idx`, cyclically, by the occupancy
-/// bitmap (one bit per bucket, `mask + 1` buckets); `None` if all are empty.
+/// bitmap (one bit per bucket); `None` if all are empty.
 #[inline]
-fn next_bucket(occupied: &[u64], mut idx: usize, mask: usize) -> Option<usize> {
+fn next_bucket(occupied: &[u64; WORDS], mut idx: usize) -> Option<usize> {
     // One more word than there are, for the low bits of the first one.
-    for _ in 0..=occupied.len() {
-        let word = occupied[idx >> 6] & (u64::MAX << (idx & 63));
+    for _ in 0..=WORDS {
+        let word = occupied[(idx >> 6) & (WORDS - 1)] & (u64::MAX << (idx & 63));
         if word != 0 {
-            return Some((idx & !63) | word.trailing_zeros() as usize);
+            return Some((idx & !63 & (BUCKETS - 1)) | word.trailing_zeros() as usize);
         }
-        idx = ((idx | 63) + 1) & mask;
+        idx = ((idx | 63) + 1) & (BUCKETS - 1);
     }
     None
 }
 
-/// Storage of the bucket queue: every bucket has room for `1 << shift`
-/// entries in one flat array, so a push is a store and a length update,
-/// with no capacity check and no call (a possible reallocation in the
-/// relaxation loop made the compiler keep its values on the stack). A full
-/// bucket takes further entries over its own (never another bucket's); the
-/// search checks each bucket's length when it reaches it, and one that
-/// overflowed is undone and redone with four times the room, up to
-/// [`MAX_SHIFT`] and [`MAX_POOL_ENTRIES`]; beyond that the radix heap takes
-/// over. The searches take `shift` as a constant (one copy of the loop per
-/// room size), which frees two of the loop's scarce registers.
+/// Storage of the bucket queue: every bucket has room for `cap` node ids in
+/// one flat array, so a push is a store and a length update, with no
+/// capacity check and no call (a possible reallocation in the relaxation
+/// loop made the compiler keep its values on the stack). Entries hold no
+/// distance: a node's first entry reached is taken with the node's
+/// distance at that time, which is final (no arc is shorter than a bucket,
+/// or the light-arc heap orders the bucket), and its later entries are
+/// skipped as [`NodeState::settled`]. A full bucket takes further entries
+/// over its own (never another bucket's); the search checks each bucket's
+/// length when it reaches it, and one that overflowed is undone and redone
+/// with four times the room, up to [`MAX_CAP`]; beyond that the radix heap
+/// takes over. The searches take `cap` as a constant (one copy of the loop
+/// per room size), so the pool is an array of arrays to them.
 #[derive(Debug)]
 struct BucketPool {
-    /// Entries of bucket `b`: `entries[b << shift..][..lens[b]]`.
-    entries: Vec<(u64, u32)>,
-    lens: Vec<u32>,
-    /// Room per bucket: `1 << shift`; one of 3, 5, 7, 9, 11.
-    shift: u32,
-    /// The room needed exceeded [`MAX_POOL_ENTRIES`]: use the radix heap.
+    /// Entries of bucket `b`: `entries[b * cap..][..lens[b]]`.
+    entries: Vec<u32>,
+    lens: Box<[u32; BUCKETS]>,
+    /// One bit per bucket: set iff the bucket is non-empty.
+    occupied: Box<[u64; WORDS]>,
+    /// Room per bucket: 8, 32, 128 or [`MAX_CAP`].
+    cap: usize,
+    /// The room needed exceeded [`MAX_CAP`]: use the radix heap.
     exhausted: bool,
 }
 
-/// The bucket queue as one search sees it: the pool's slices and the
-/// search's scalars in one local value, which the compiler keeps in
-/// registers.
-struct Queue<'a, const SHIFT: u32> {
-    entries: &'a mut [(u64, u32)],
-    lens: &'a mut [u32],
-    occupied: &'a mut [u64],
+/// The bucket queue as one search sees it: the pool's arrays, with their
+/// sizes in their types, and the inverse bucket width.
+struct Queue<'a, const CAP: usize> {
+    entries: &'a mut [[u32; CAP]; BUCKETS],
+    lens: &'a mut [u32; BUCKETS],
+    occupied: &'a mut [u64; WORDS],
     inv: f64,
-    mask: usize,
-    tie_tol: f64,
 }
 
-impl<'a, const SHIFT: u32> Queue<'a, SHIFT> {
-    /// Room per bucket, minus one.
-    const CAP_MASK: usize = (1 << SHIFT) - 1;
-
-    fn new(
-        pool: &'a mut BucketPool,
-        occupied: &'a mut [u64],
-        inv: f64,
-        mask: usize,
-        tie_tol: f64,
-    ) -> Self {
-        debug_assert_eq!(pool.shift, SHIFT);
+impl<'a, const CAP: usize> Queue<'a, CAP> {
+    fn new(pool: &'a mut BucketPool, inv: f64) -> Self {
+        debug_assert_eq!(pool.cap, CAP);
+        let (buckets, _) = pool.entries.as_chunks_mut::<CAP>();
         Self {
-            entries: &mut pool.entries,
+            entries: buckets.try_into().expect("BUCKETS buckets of CAP entries"),
             lens: &mut pool.lens,
-            occupied,
+            occupied: &mut pool.occupied,
             inv,
-            mask,
-            tie_tol,
         }
     }
-
-    /// Entries of bucket `b`, the first `len`.
-    fn bucket(&self, b: usize, len: usize) -> &[(u64, u32)] {
-        &self.entries[b << SHIFT..][..len]
-    }
 }
 
-/// Largest bucket pool (entries, 16 bytes each) per thread.
-const MAX_POOL_ENTRIES: usize = 1 << 21;
-/// Largest room per bucket: `1 << MAX_SHIFT` entries.
-const MAX_SHIFT: u32 = 11;
+/// Largest room per bucket (node ids, 4 bytes each): 16 MiB per thread.
+const MAX_CAP: usize = 512;
 
 impl BucketPool {
-    fn new(buckets: usize) -> Self {
-        let shift = 3;
+    /// A pool with room for 8 entries per bucket, or an empty one that is
+    /// never used (`buckets == false`: a search without bucket queue).
+    fn new(buckets: bool) -> Self {
+        let cap = 8;
         Self {
-            entries: vec![(0, 0); buckets << shift],
-            lens: vec![0; buckets],
-            shift,
-            exhausted: false,
+            entries: vec![0; if buckets { BUCKETS * cap } else { 0 }],
+            lens: Box::new([0; BUCKETS]),
+            occupied: Box::new([0; WORDS]),
+            cap,
+            exhausted: !buckets,
         }
     }
 
     /// Empties every bucket and gives each four times the room; marks the
-    /// pool exhausted instead if that would exceed [`MAX_SHIFT`] or
-    /// [`MAX_POOL_ENTRIES`].
+    /// pool exhausted instead if that would exceed [`MAX_CAP`].
     fn grow(&mut self) {
         self.lens.fill(0);
-        let shift = self.shift + 2;
-        let len = self.lens.len() << shift;
-        if shift > MAX_SHIFT || len > MAX_POOL_ENTRIES {
+        self.occupied.fill(0);
+        let cap = self.cap * 4;
+        if cap > MAX_CAP {
             self.exhausted = true;
             return;
         }
-        self.shift = shift;
-        self.entries.resize(len, (0, 0));
+        self.cap = cap;
+        self.entries.resize(BUCKETS * cap, 0);
     }
 }
 
@@ -675,8 +666,6 @@ struct Scratch {
     pool: BucketPool,
     /// Order within the current bucket when there are light arcs.
     local: BinaryHeap<Reverse<(u64, u32)>>,
-    /// One bit per bucket: set iff the bucket is non-empty.
-    occupied: Vec<u64>,
     /// Per member of a fold group: targets, subtree sum, unreached ancestors.
     fold_tmp: Vec<(f64, f64, f64)>,
     /// Set by the fast searches when two candidate distances of a node came
@@ -693,18 +682,12 @@ struct Scratch {
 impl Scratch {
     fn new(n: usize, strategy: Strategy) -> Self {
         let extra = if strategy == Strategy::Exact { n } else { 0 };
-        let buckets = match strategy {
-            Strategy::Buckets { mask, .. } => mask + 1,
-            _ => 0,
-        };
-        let occupied = vec![0u64; buckets.div_ceil(64)];
         Self {
             st: vec![UNREACHED; n],
             order: Vec::with_capacity(n),
             radix: RadixHeap::new(),
-            pool: BucketPool::new(buckets),
+            pool: BucketPool::new(matches!(strategy, Strategy::Buckets { .. })),
             local: BinaryHeap::new(),
-            occupied,
             fold_tmp: Vec::new(),
             near_tie: false,
             tie_tol: -1.0,
@@ -741,7 +724,7 @@ impl Scratch {
         let from_core = !g.in_tree[s as usize];
         let adj = g.adjacency(from_core);
         match strategy {
-            Strategy::Buckets { inv, mask, light } => self.search_buckets(adj, s, inv, mask, light),
+            Strategy::Buckets { inv, light } => self.search_buckets(adj, s, inv, light),
             _ => self.search_radix(adj, s),
         }
         if from_core {
@@ -910,19 +893,13 @@ impl Scratch {
     /// buckets are final when reached (or, with light arcs, ordered by a
     /// small heap); the relaxation is branch-free. A search that fills a
     /// bucket of the pool is undone and redone with more room.
-    fn search_buckets(&mut self, g: Adjacency<'_>, s: u32, inv: f64, mask: usize, light: bool) {
+    fn search_buckets(&mut self, g: Adjacency<'_>, s: u32, inv: f64, light: bool) {
         while !self.pool.exhausted {
-            let done = match (light, self.pool.shift) {
-                (false, 3) => self.search_dial_once::<3>(g, s, inv, mask),
-                (false, 5) => self.search_dial_once::<5>(g, s, inv, mask),
-                (false, 7) => self.search_dial_once::<7>(g, s, inv, mask),
-                (false, 9) => self.search_dial_once::<9>(g, s, inv, mask),
-                (false, _) => self.search_dial_once::<MAX_SHIFT>(g, s, inv, mask),
-                (true, 3) => self.search_light_once::<3>(g, s, inv, mask),
-                (true, 5) => self.search_light_once::<5>(g, s, inv, mask),
-                (true, 7) => self.search_light_once::<7>(g, s, inv, mask),
-                (true, 9) => self.search_light_once::<9>(g, s, inv, mask),
-                (true, _) => self.search_light_once::<MAX_SHIFT>(g, s, inv, mask),
+            let done = match self.pool.cap {
+                8 => self.search_with_room::<8>(g, s, inv, light),
+                32 => self.search_with_room::<32>(g, s, inv, light),
+                128 => self.search_with_room::<128>(g, s, inv, light),
+                _ => self.search_with_room::<MAX_CAP>(g, s, inv, light),
             };
             if done {
                 return;
@@ -932,22 +909,39 @@ impl Scratch {
             for w in &mut self.st {
                 w.dist = f64::INFINITY;
                 w.sigma = 0.0;
+                w.settled = false;
             }
             self.order.clear();
-            self.occupied.fill(0);
             self.local.clear();
             self.pool.grow();
         }
         self.search_radix(g, s);
     }
 
+    /// The bucket search with room for `CAP` entries per bucket, with the
+    /// near-tie check only where a fold group needs it.
+    fn search_with_room<const CAP: usize>(
+        &mut self,
+        g: Adjacency<'_>,
+        s: u32,
+        inv: f64,
+        light: bool,
+    ) -> bool {
+        match (light, self.tie_tol >= 0.0) {
+            (false, false) => self.search_dial_once::<CAP, false>(g, s, inv),
+            (false, true) => self.search_dial_once::<CAP, true>(g, s, inv),
+            (true, false) => self.search_light_once::<CAP, false>(g, s, inv),
+            (true, true) => self.search_light_once::<CAP, true>(g, s, inv),
+        }
+    }
+
     /// Puts the source into bucket 0 of an empty queue.
     fn start_buckets(&mut self, s: u32) {
         self.st[s as usize].dist = 0.0;
         self.st[s as usize].sigma = 1.0;
-        self.pool.entries[0] = (0.0f64.to_bits(), s);
+        self.pool.entries[0] = s;
         self.pool.lens[0] = 1;
-        self.occupied[0] |= 1;
+        self.pool.occupied[0] |= 1;
         self.order.clear();
         self.order.resize(self.st.len(), 0);
     }
@@ -955,19 +949,17 @@ impl Scratch {
     /// Dial's algorithm: no arc is shorter than a bucket, so no push lands
     /// in the bucket being processed, and its entries are read in place and
     /// in any order. `false` if a bucket ran out of room.
-    fn search_dial_once<const SHIFT: u32>(
+    fn search_dial_once<const CAP: usize, const TIES: bool>(
         &mut self,
         g: Adjacency<'_>,
         s: u32,
         inv: f64,
-        mask: usize,
     ) -> bool {
         self.start_buckets(s);
         let Self {
             st,
             order,
             pool,
-            occupied,
             near_tie,
             tie_tol,
             ..
@@ -977,36 +969,39 @@ impl Scratch {
         // reloading them after every store.
         let st: &mut [NodeState] = st;
         let order_buf: &mut [u32] = order;
-        let q = Queue::<SHIFT>::new(pool, occupied, inv, mask, *tie_tol);
+        let q = Queue::<CAP>::new(pool, inv);
         let mut gap = f64::INFINITY;
         let mut settled = 0usize;
         let mut idx = 0usize;
         let mut overflow = false;
-        while let Some(found) = next_bucket(q.occupied, idx, mask) {
-            idx = found;
+        while let Some(found) = next_bucket(q.occupied, idx) {
+            idx = found & (BUCKETS - 1);
             q.occupied[idx >> 6] &= !(1u64 << (idx & 63));
             let len = q.lens[idx] as usize;
-            if len > Queue::<SHIFT>::CAP_MASK {
+            q.lens[idx] = 0;
+            if len >= CAP {
                 overflow = true;
                 break;
             }
             for i in 0..len {
-                let (key, v) = q.entries[(idx << SHIFT) + i];
+                let v = q.entries[idx][i];
                 let sv = st[v as usize];
-                if key != sv.dist.to_bits() {
+                if sv.settled {
                     continue; // stale entry
                 }
+                st[v as usize].settled = true;
                 order_buf[settled] = v;
                 settled += 1;
                 for a in g.of(v) {
-                    relax!(st, q, sv, a, gap, SHIFT);
+                    relax!(st, q, sv, a, gap, CAP, TIES);
                 }
             }
-            q.lens[idx] = 0;
-            idx = (idx + 1) & mask;
+            idx = (idx + 1) & (BUCKETS - 1);
         }
         order.truncate(settled);
-        *near_tie |= gap <= q.tie_tol;
+        if TIES {
+            *near_tie |= gap <= *tie_tol;
+        }
         !overflow
     }
 
@@ -1014,12 +1009,11 @@ impl Scratch {
     /// those that light arcs push into it meanwhile, are taken in order
     /// through a small heap (a single entry directly). `false` if a bucket
     /// ran out of room.
-    fn search_light_once<const SHIFT: u32>(
+    fn search_light_once<const CAP: usize, const TIES: bool>(
         &mut self,
         g: Adjacency<'_>,
         s: u32,
         inv: f64,
-        mask: usize,
     ) -> bool {
         self.start_buckets(s);
         let Self {
@@ -1027,63 +1021,79 @@ impl Scratch {
             order,
             pool,
             local,
-            occupied,
             near_tie,
             tie_tol,
             ..
         } = self;
-        let q = Queue::<SHIFT>::new(pool, occupied, inv, mask, *tie_tol);
+        let q = Queue::<CAP>::new(pool, inv);
         let mut gap = f64::INFINITY;
         let mut settled = 0usize;
         let mut cur = 0usize;
         let mut overflow = false;
-        'buckets: while let Some(idx) = next_bucket(q.occupied, cur & mask, mask) {
-            cur += idx.wrapping_sub(cur & mask) & mask;
+        // Entries of bucket `idx` into the heap, keyed by their nodes'
+        // current distances; settled nodes' stale entries left out.
+        let to_heap = |local: &mut BinaryHeap<_>, st: &[NodeState], bucket: &[u32]| {
+            for &v in bucket {
+                let sv = st[v as usize];
+                if !sv.settled {
+                    local.push(Reverse((sv.dist.to_bits(), v)));
+                }
+            }
+        };
+        'buckets: while let Some(idx) = next_bucket(q.occupied, cur & (BUCKETS - 1)) {
+            let idx = idx & (BUCKETS - 1);
+            cur += idx.wrapping_sub(cur & (BUCKETS - 1)) & (BUCKETS - 1);
             q.occupied[idx >> 6] &= !(1u64 << (idx & 63));
             let len = q.lens[idx] as usize;
             q.lens[idx] = 0;
-            if len > Queue::<SHIFT>::CAP_MASK {
+            if len >= CAP {
                 overflow = true;
                 break;
             }
             let mut single = None;
             if len == 1 {
-                single = Some(q.entries[idx << SHIFT]);
+                single = Some(q.entries[idx][0]);
             } else {
-                local.extend(q.bucket(idx, len).iter().map(|&e| Reverse(e)));
+                to_heap(local, st, &q.entries[idx][..len]);
             }
             loop {
-                let (key, v) = if let Some(Reverse(e)) = local.pop() {
-                    e
-                } else if let Some(e) = single.take() {
-                    e
+                let v = if let Some(Reverse((key, v))) = local.pop() {
+                    if key != st[v as usize].dist.to_bits() {
+                        continue; // improved since it entered the heap
+                    }
+                    v
+                } else if let Some(v) = single.take() {
+                    v
                 } else {
                     break;
                 };
                 let sv = st[v as usize];
-                if key != sv.dist.to_bits() {
+                if sv.settled {
                     continue; // stale entry
                 }
+                st[v as usize].settled = true;
                 order[settled] = v;
                 settled += 1;
                 for a in g.of(v) {
-                    relax!(st, q, sv, a, gap, SHIFT);
+                    relax!(st, q, sv, a, gap, CAP, TIES);
                 }
                 let pushed = q.lens[idx] as usize;
                 if pushed > 0 {
                     q.lens[idx] = 0;
                     q.occupied[idx >> 6] &= !(1u64 << (idx & 63));
-                    if pushed > Queue::<SHIFT>::CAP_MASK {
+                    if pushed >= CAP {
                         overflow = true;
                         break 'buckets;
                     }
-                    local.extend(q.bucket(idx, pushed).iter().map(|&e| Reverse(e)));
+                    to_heap(local, st, &q.entries[idx][..pushed]);
                 }
             }
             cur += 1;
         }
         order.truncate(settled);
-        *near_tie |= gap <= q.tie_tol;
+        if TIES {
+            *near_tie |= gap <= *tie_tol;
+        }
         !overflow
     }
 
@@ -1360,7 +1370,6 @@ pub(crate) fn betweenness_with(g: &Csr, force: Force) -> Betweenness {
         #[cfg(test)]
         Force::Light if pg.fast && !pg.fwd.is_empty() => Strategy::Buckets {
             inv: 3.0 / pg.max_len,
-            mask: 7,
             light: true,
         },
         #[cfg(test)]
@@ -1637,12 +1646,12 @@ mod tests {
     #[test]
     fn full_buckets_grow_the_pool_or_give_way_to_the_radix_heap() {
         // 300 spokes: room for 8, then 32, 128, 512 per bucket.
-        // 3000 spokes: more than MAX_SHIFT allows, so the radix heap.
-        for (spokes, shift, exhausted) in [(300, 9, false), (3000, MAX_SHIFT, true)] {
+        // 3000 spokes: more than MAX_CAP allows, so the radix heap.
+        for (spokes, cap, exhausted) in [(300, 512, false), (3000, MAX_CAP, true)] {
             let g = wheel(spokes);
             let pg = PairGraph::new(&g);
             let strategy = pg.strategy();
-            let Strategy::Buckets { inv, mask, light } = strategy else {
+            let Strategy::Buckets { inv, light } = strategy else {
                 panic!("{strategy:?}");
             };
             for light_arcs in [false, true] {
@@ -1650,11 +1659,10 @@ mod tests {
                 let (mut pairs, mut nodes) = (vec![0.0; pg.rev.len()], vec![0.0; pg.n]);
                 let light_strategy = Strategy::Buckets {
                     inv,
-                    mask,
                     light: light_arcs || light,
                 };
                 scratch.run(&pg, light_strategy, pg.to_int[0], &mut pairs, &mut nodes);
-                assert_eq!(scratch.pool.shift, shift, "{spokes} spokes");
+                assert_eq!(scratch.pool.cap, cap, "{spokes} spokes");
                 assert_eq!(scratch.pool.exhausted, exhausted, "{spokes} spokes");
                 // The hub's search reaches each end over its spoke.
                 assert_eq!(pairs.iter().filter(|&&p| p == 1.0).count(), spokes as usize);
