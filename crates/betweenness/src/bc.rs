@@ -39,10 +39,12 @@
 //! (1.25x).
 //! Searches use per-thread buffers that are reused, so nothing is allocated
 //! per source. Nodes are renumbered internally in breadth-first order for cache
-//! locality. Predecessors are not stored: the accumulation re-scans each
-//! node's incoming node pairs and re-tests `dist[v] + len == dist[w]` with
-//! the same floating-point operation, which gives exactly NetworkX's
-//! predecessor sets.
+//! locality. Predecessors are not stored: the accumulation re-tests
+//! `dist[v] + len == dist[w]` with the same floating-point operation, which
+//! gives exactly NetworkX's predecessor sets, on each node's incoming node
+//! pairs (NetworkX-order search) or, after the fast searches, on a record of
+//! the arcs they relaxed, read backwards in one flat loop (a per-node loop
+//! mispredicts its exit about every other node: 1.08x).
 //!
 //! * If all lengths are positive and not negligible against the total length
 //!   (the normal case for streets), the order in which equal distances are
@@ -168,12 +170,17 @@ struct PairGraph {
     /// [`PairGraph::tree_nodes`]); tree nodes have none.
     core_off: Vec<u32>,
     core: Vec<Arc>,
-    /// Dead-end trees as `(node, parent, length of parent -> node)`, parents
-    /// first: a tree node's only arcs, apart from those to its own subtree,
-    /// are to and from its parent. A search from outside a tree reaches the tree
-    /// only through its root's parent, so the fast searches leave trees out
-    /// and add them after (a tenth of the arcs of a street network).
-    tree_nodes: Vec<(u32, u32, f64)>,
+    /// `(pair id, head)` of each arc of `fwd` and of `core`, and four more
+    /// (copies of the last), which a fast search copies into its record of
+    /// the arcs it relaxed, four at a time (see [`Scratch::tape`]).
+    fwd_tape: Vec<(u32, u32)>,
+    core_tape: Vec<(u32, u32)>,
+    /// Dead-end trees, parents first: a tree node's only arcs, apart from
+    /// those to its own subtree, are to and from its parent. A search from
+    /// outside a tree reaches the tree only through its root's parent, so the
+    /// fast searches leave trees out and add them after (a tenth of the arcs
+    /// of a street network).
+    tree_nodes: Vec<TreeNode>,
     in_tree: Vec<bool>,
     /// Pair id of each edge if the edge has its pair's minimum length, else `u32::MAX`.
     edge_pair: Vec<u32>,
@@ -190,6 +197,17 @@ struct PairGraph {
     /// by a chain length (see [`Scratch::run_group`]): far above the rounding
     /// error of any sum of arc lengths, far below real length differences.
     tie_tol: f64,
+}
+
+/// A node of a dead-end tree (see [`PairGraph::tree_nodes`]).
+#[derive(Debug, Clone, Copy)]
+struct TreeNode {
+    node: u32,
+    parent: u32,
+    /// Length of `parent -> node` in metres.
+    len: f64,
+    /// Pair id of `parent -> node`.
+    pair: u32,
 }
 
 impl PairGraph {
@@ -280,6 +298,8 @@ impl PairGraph {
             rev,
             core_off: Vec::new(),
             core: Vec::new(),
+            fwd_tape: Vec::new(),
+            core_tape: Vec::new(),
             tree_nodes: Vec::new(),
             in_tree: Vec::new(),
             edge_pair,
@@ -291,6 +311,8 @@ impl PairGraph {
         };
         (pg.in_tree, pg.tree_nodes) = pg.dead_end_trees();
         (pg.core_off, pg.core) = pg.core_arcs();
+        pg.fwd_tape = pg.tape_template(&pg.fwd_off, &pg.fwd);
+        pg.core_tape = pg.tape_template(&pg.core_off, &pg.core);
         pg
     }
 
@@ -300,7 +322,7 @@ impl PairGraph {
     /// node's parent is looked at again (a worklist, not sweeps: a long path
     /// numbered against its direction would take a sweep per node). Returns
     /// [`PairGraph::in_tree`] and [`PairGraph::tree_nodes`].
-    fn dead_end_trees(&self) -> (Vec<bool>, Vec<(u32, u32, f64)>) {
+    fn dead_end_trees(&self) -> (Vec<bool>, Vec<TreeNode>) {
         let mut in_tree = vec![false; self.n];
         let mut stripped = Vec::new();
         let mut work: Vec<u32> = (0..self.n as u32).rev().collect();
@@ -318,7 +340,12 @@ impl PairGraph {
                 && self.fwd_arcs(o.node).iter().filter(kept).count() >= 2
             {
                 in_tree[x as usize] = true;
-                stripped.push((x, o.node, b.len));
+                stripped.push(TreeNode {
+                    node: x,
+                    parent: o.node,
+                    len: b.len,
+                    pair: self.pair_id(o.node, x),
+                });
                 work.push(o.node);
             }
         }
@@ -343,6 +370,27 @@ impl PairGraph {
         (core_off, core)
     }
 
+    /// Pair id (reverse arc position) of `u -> v`, which must exist.
+    fn pair_id(&self, u: u32, v: u32) -> u32 {
+        let range = self.rev_range(v);
+        let at = self.rev[range.clone()].iter().position(|a| a.node == u);
+        (range.start + at.expect("arc u -> v")) as u32
+    }
+
+    /// [`PairGraph::fwd_tape`] or [`PairGraph::core_tape`] for the arcs
+    /// `arcs` in compressed-sparse-row form with offsets `off`.
+    fn tape_template(&self, off: &[u32], arcs: &[Arc]) -> Vec<(u32, u32)> {
+        let mut tape = Vec::with_capacity(arcs.len() + 4);
+        for v in 0..self.n {
+            for a in &arcs[off[v] as usize..off[v + 1] as usize] {
+                tape.push((self.pair_id(v as u32, a.node), a.node));
+            }
+        }
+        let last = tape.last().copied().unwrap_or((0, 0));
+        tape.extend([last; 4]);
+        tape
+    }
+
     /// Fold groups of the nodes with a single out-neighbour (see
     /// [`crate::fold`]).
     fn folding(&self) -> Folding {
@@ -363,11 +411,13 @@ impl PairGraph {
             Adjacency {
                 off: &self.core_off,
                 arcs: &self.core,
+                tape: &self.core_tape,
             }
         } else {
             Adjacency {
                 off: &self.fwd_off,
                 arcs: &self.fwd,
+                tape: &self.fwd_tape,
             }
         }
     }
@@ -391,6 +441,8 @@ impl PairGraph {
 struct Adjacency<'a> {
     off: &'a [u32],
     arcs: &'a [Arc],
+    /// `(pair id, head)` per arc, padded (see [`PairGraph::fwd_tape`]).
+    tape: &'a [(u32, u32)],
 }
 
 impl<'a> Adjacency<'a> {
@@ -398,6 +450,23 @@ impl<'a> Adjacency<'a> {
     fn of(&self, v: u32) -> &'a [Arc] {
         let v = v as usize;
         &self.arcs[self.off[v] as usize..self.off[v + 1] as usize]
+    }
+
+    /// Appends `(pair id, head)` of `v`'s arcs to `tape` at `t` and returns
+    /// the new end: four entries in one copy (a node rarely has more), so
+    /// that the common case has no loop and no branch to mispredict; the
+    /// copy's excess is overwritten by the next node's.
+    #[inline]
+    fn record(&self, v: u32, tape: &mut [(u32, u32)], t: usize) -> usize {
+        let (lo, hi) = (
+            self.off[v as usize] as usize,
+            self.off[v as usize + 1] as usize,
+        );
+        tape[t..t + 4].copy_from_slice(&self.tape[lo..lo + 4]);
+        if hi - lo > 4 {
+            tape[t + 4..t + (hi - lo)].copy_from_slice(&self.tape[lo + 4..hi]);
+        }
+        t + (hi - lo)
     }
 }
 
@@ -662,6 +731,13 @@ struct Scratch {
     st: Vec<NodeState>,
     /// Nodes in settling order (NetworkX's `S`); `order[0]` is the source.
     order: Vec<u32>,
+    /// `(pair id, head)` of every arc a fast search relaxed, in the order
+    /// their tails were settled (then the arcs into the dead-end tree nodes
+    /// it added), the first `tape_len`: the accumulation runs over it
+    /// backwards in one flat loop, with no per-node loop whose exit (a
+    /// node's 1-4 arcs) mispredicts.
+    tape: Vec<(u32, u32)>,
+    tape_len: usize,
     radix: RadixHeap,
     pool: BucketPool,
     /// Order within the current bucket when there are light arcs.
@@ -680,11 +756,19 @@ struct Scratch {
 }
 
 impl Scratch {
-    fn new(n: usize, strategy: Strategy) -> Self {
+    /// Buffers for `n` nodes and `arcs` node pairs.
+    fn new(n: usize, arcs: usize, strategy: Strategy) -> Self {
         let extra = if strategy == Strategy::Exact { n } else { 0 };
+        let tape = if strategy == Strategy::Exact {
+            0
+        } else {
+            arcs + n + 4
+        };
         Self {
             st: vec![UNREACHED; n],
             order: Vec::with_capacity(n),
+            tape: vec![(0, 0); tape],
+            tape_len: 0,
             radix: RadixHeap::new(),
             pool: BucketPool::new(matches!(strategy, Strategy::Buckets { .. })),
             local: BinaryHeap::new(),
@@ -728,15 +812,17 @@ impl Scratch {
             _ => self.search_radix(adj, s),
         }
         if from_core {
-            for &(x, u, len) in &g.tree_nodes {
-                let su = self.st[u as usize];
+            for t in &g.tree_nodes {
+                let su = self.st[t.parent as usize];
                 if su.dist.is_finite() {
                     // The same sum as a relaxation of u -> x, so that the
                     // accumulation finds u as x's predecessor.
-                    let w = &mut self.st[x as usize];
-                    w.dist = su.dist + len;
+                    let w = &mut self.st[t.node as usize];
+                    w.dist = su.dist + t.len;
                     w.sigma = su.sigma;
-                    self.order.push(x);
+                    self.order.push(t.node);
+                    self.tape[self.tape_len] = (t.pair, t.node);
+                    self.tape_len += 1;
                 }
             }
         }
@@ -858,12 +944,15 @@ impl Scratch {
         let Self {
             st,
             order,
+            tape,
+            tape_len,
             radix,
             near_tie,
             tie_tol,
             ..
         } = self;
         let tie_tol = *tie_tol;
+        let mut t = 0;
         radix.clear();
         st[s as usize].dist = 0.0;
         st[s as usize].sigma = 1.0;
@@ -874,6 +963,7 @@ impl Scratch {
                 continue; // stale entry
             }
             order.push(v);
+            t = g.record(v, tape, t);
             for a in g.of(v) {
                 let nd = sv.dist + a.len;
                 let w = &mut st[a.node as usize];
@@ -887,6 +977,7 @@ impl Scratch {
                 }
             }
         }
+        *tape_len = t;
     }
 
     /// Same as [`search_radix`](Self::search_radix) with a bucket queue whose
@@ -959,6 +1050,8 @@ impl Scratch {
         let Self {
             st,
             order,
+            tape,
+            tape_len,
             pool,
             near_tie,
             tie_tol,
@@ -969,6 +1062,8 @@ impl Scratch {
         // reloading them after every store.
         let st: &mut [NodeState] = st;
         let order_buf: &mut [u32] = order;
+        let tape: &mut [(u32, u32)] = tape;
+        let mut t = 0;
         let q = Queue::<CAP>::new(pool, inv);
         let mut gap = f64::INFINITY;
         let mut settled = 0usize;
@@ -992,6 +1087,7 @@ impl Scratch {
                 st[v as usize].settled = true;
                 order_buf[settled] = v;
                 settled += 1;
+                t = g.record(v, tape, t);
                 for a in g.of(v) {
                     relax!(st, q, sv, a, gap, CAP, TIES);
                 }
@@ -999,6 +1095,7 @@ impl Scratch {
             idx = (idx + 1) & (BUCKETS - 1);
         }
         order.truncate(settled);
+        *tape_len = t;
         if TIES {
             *near_tie |= gap <= *tie_tol;
         }
@@ -1019,12 +1116,15 @@ impl Scratch {
         let Self {
             st,
             order,
+            tape,
+            tape_len,
             pool,
             local,
             near_tie,
             tie_tol,
             ..
         } = self;
+        let mut t = 0;
         let q = Queue::<CAP>::new(pool, inv);
         let mut gap = f64::INFINITY;
         let mut settled = 0usize;
@@ -1074,6 +1174,7 @@ impl Scratch {
                 st[v as usize].settled = true;
                 order[settled] = v;
                 settled += 1;
+                t = g.record(v, tape, t);
                 for a in g.of(v) {
                     relax!(st, q, sv, a, gap, CAP, TIES);
                 }
@@ -1091,6 +1192,7 @@ impl Scratch {
             cur += 1;
         }
         order.truncate(settled);
+        *tape_len = t;
         if TIES {
             *near_tie |= gap <= *tie_tol;
         }
@@ -1176,11 +1278,13 @@ impl Scratch {
         }
     }
 
-    /// [`accumulate_exact`](Self::accumulate_exact) for positive lengths:
-    /// the source `order[0]` has no predecessors, and the inner loop is
-    /// branch-free (adding `0.0` for non-predecessors).
-    /// `weight` is the target weight (`1` for plain Brandes; see
-    /// [`run_group`](Self::run_group)).
+    /// [`accumulate_exact`](Self::accumulate_exact) for positive lengths,
+    /// over the arcs the search relaxed ([`Scratch::tape`]) backwards:
+    /// every arc out of `w` comes before every arc into `w` whose tail
+    /// precedes `w` on a shortest path, so `w`'s dependency is complete when
+    /// those are reached. One flat, branch-free loop (adding `0.0` for arcs
+    /// that are not on a shortest path); then the node sums. `weight` is the
+    /// target weight (`1` for plain Brandes; see [`run_group`](Self::run_group)).
     fn accumulate_fast(
         &mut self,
         g: &PairGraph,
@@ -1188,22 +1292,28 @@ impl Scratch {
         pair_acc: &mut [f64],
         node_acc: &mut [f64],
     ) {
-        let Self { st, order, .. } = self;
-        // Slices, for the reason given in `search_dial`.
+        let Self {
+            st,
+            order,
+            tape,
+            tape_len,
+            ..
+        } = self;
+        // Slices, for the reason given in `search_dial_once`.
         let st: &mut [NodeState] = st;
-        let (rev, rev_off): (&[Arc], &[u32]) = (&g.rev, &g.rev_off);
-        for &w in order.iter().skip(1).rev() {
-            let wi = w as usize;
-            let sw = st[wi];
+        let rev: &[Arc] = &g.rev;
+        for &(pair, w) in tape[..*tape_len].iter().rev() {
+            let arc = rev[pair as usize];
+            let sw = st[w as usize];
+            let v = &mut st[arc.node as usize];
+            // NetworkX's `coeff = (1 + delta[w]) / sigma[w]`, then `sigma[v] * coeff`.
             let coeff = (weight + sw.delta) / sw.sigma;
-            let range = rev_off[wi] as usize..rev_off[wi + 1] as usize;
-            for (arc, acc) in rev[range.clone()].iter().zip(&mut pair_acc[range]) {
-                let v = &mut st[arc.node as usize];
-                let c = keep_if(v.dist + arc.len == sw.dist, v.sigma * coeff);
-                *acc += c;
-                v.delta += c;
-            }
-            node_acc[wi] += sw.delta;
+            let c = keep_if(v.dist + arc.len == sw.dist, v.sigma * coeff);
+            pair_acc[pair as usize] += c;
+            v.delta += c;
+        }
+        for &w in order.iter().skip(1) {
+            node_acc[w as usize] += st[w as usize].delta;
         }
     }
 }
@@ -1256,7 +1366,7 @@ fn sum_over(
     let parts: Vec<(Vec<f64>, Vec<f64>)> = chunks
         .into_par_iter()
         .map_init(
-            || Scratch::new(n, strategy),
+            || Scratch::new(n, g.fwd.len(), strategy),
             |scratch, range| {
                 let mut pair_acc = vec![0.0; pairs];
                 let mut node_acc = vec![0.0; n];
@@ -1655,7 +1765,7 @@ mod tests {
                 panic!("{strategy:?}");
             };
             for light_arcs in [false, true] {
-                let mut scratch = Scratch::new(pg.n, strategy);
+                let mut scratch = Scratch::new(pg.n, pg.fwd.len(), strategy);
                 let (mut pairs, mut nodes) = (vec![0.0; pg.rev.len()], vec![0.0; pg.n]);
                 let light_strategy = Strategy::Buckets {
                     inv,
