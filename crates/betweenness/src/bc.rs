@@ -43,8 +43,9 @@
 //! `dist[v] + len == dist[w]` with the same floating-point operation, which
 //! gives exactly NetworkX's predecessor sets, on each node's incoming node
 //! pairs (NetworkX-order search) or, after the fast searches, on a record of
-//! the arcs they relaxed, read backwards in one flat loop (a per-node loop
-//! mispredicts its exit about every other node: 1.08x).
+//! the arcs whose relaxation lowered or tied a distance, read backwards in
+//! one flat loop (a per-node loop mispredicts its exit about every other
+//! node: 1.08x, and the record skips half the arcs).
 //!
 //! * If all lengths are positive and not negligible against the total length
 //!   (the normal case for streets), the order in which equal distances are
@@ -101,6 +102,9 @@ struct Arc {
     len: f64,
     /// The other end: head for forward arcs, tail for reverse arcs.
     node: u32,
+    /// Pair id (the position of the pair's reverse arc), which the
+    /// accumulation sums into.
+    pair: u32,
 }
 
 /// Breadth-first order of the nodes over the graph's edges taken as
@@ -170,11 +174,6 @@ struct PairGraph {
     /// [`PairGraph::tree_nodes`]); tree nodes have none.
     core_off: Vec<u32>,
     core: Vec<Arc>,
-    /// `(pair id, head)` of each arc of `fwd` and of `core`, and four more
-    /// (copies of the last), which a fast search copies into its record of
-    /// the arcs it relaxed, four at a time (see [`Scratch::tape`]).
-    fwd_tape: Vec<(u32, u32)>,
-    core_tape: Vec<(u32, u32)>,
     /// Dead-end trees, parents first: a tree node's only arcs, apart from
     /// those to its own subtree, are to and from its parent. A search from
     /// outside a tree reaches the tree only through its root's parent, so the
@@ -245,6 +244,7 @@ impl PairGraph {
                     fwd.push(Arc {
                         len: e.length,
                         node: target,
+                        pair: 0,
                     });
                     fwd_tail.push(u);
                 }
@@ -261,16 +261,27 @@ impl PairGraph {
             rev_off[v + 1] += rev_off[v];
         }
         let mut fill = rev_off[..n].to_vec();
-        let mut rev = vec![Arc { len: 0.0, node: 0 }; pairs];
+        let mut rev = vec![
+            Arc {
+                len: 0.0,
+                node: 0,
+                pair: 0
+            };
+            pairs
+        ];
         let mut fwd_to_rev = vec![0u32; pairs];
         for (i, a) in fwd.iter().enumerate() {
             let pos = &mut fill[a.node as usize];
             rev[*pos as usize] = Arc {
                 len: a.len,
                 node: fwd_tail[i],
+                pair: *pos,
             };
             fwd_to_rev[i] = *pos;
             *pos += 1;
+        }
+        for (a, &p) in fwd.iter_mut().zip(&fwd_to_rev) {
+            a.pair = p;
         }
         let mut edge_pair = vec![NONE; m];
         let mut pair_keys = vec![0u32; pairs];
@@ -298,8 +309,6 @@ impl PairGraph {
             rev,
             core_off: Vec::new(),
             core: Vec::new(),
-            fwd_tape: Vec::new(),
-            core_tape: Vec::new(),
             tree_nodes: Vec::new(),
             in_tree: Vec::new(),
             edge_pair,
@@ -311,8 +320,6 @@ impl PairGraph {
         };
         (pg.in_tree, pg.tree_nodes) = pg.dead_end_trees();
         (pg.core_off, pg.core) = pg.core_arcs();
-        pg.fwd_tape = pg.tape_template(&pg.fwd_off, &pg.fwd);
-        pg.core_tape = pg.tape_template(&pg.core_off, &pg.core);
         pg
     }
 
@@ -344,7 +351,7 @@ impl PairGraph {
                     node: x,
                     parent: o.node,
                     len: b.len,
-                    pair: self.pair_id(o.node, x),
+                    pair: b.pair,
                 });
                 work.push(o.node);
             }
@@ -370,27 +377,6 @@ impl PairGraph {
         (core_off, core)
     }
 
-    /// Pair id (reverse arc position) of `u -> v`, which must exist.
-    fn pair_id(&self, u: u32, v: u32) -> u32 {
-        let range = self.rev_range(v);
-        let at = self.rev[range.clone()].iter().position(|a| a.node == u);
-        (range.start + at.expect("arc u -> v")) as u32
-    }
-
-    /// [`PairGraph::fwd_tape`] or [`PairGraph::core_tape`] for the arcs
-    /// `arcs` in compressed-sparse-row form with offsets `off`.
-    fn tape_template(&self, off: &[u32], arcs: &[Arc]) -> Vec<(u32, u32)> {
-        let mut tape = Vec::with_capacity(arcs.len() + 4);
-        for v in 0..self.n {
-            for a in &arcs[off[v] as usize..off[v + 1] as usize] {
-                tape.push((self.pair_id(v as u32, a.node), a.node));
-            }
-        }
-        let last = tape.last().copied().unwrap_or((0, 0));
-        tape.extend([last; 4]);
-        tape
-    }
-
     /// Fold groups of the nodes with a single out-neighbour (see
     /// [`crate::fold`]).
     fn folding(&self) -> Folding {
@@ -411,13 +397,11 @@ impl PairGraph {
             Adjacency {
                 off: &self.core_off,
                 arcs: &self.core,
-                tape: &self.core_tape,
             }
         } else {
             Adjacency {
                 off: &self.fwd_off,
                 arcs: &self.fwd,
-                tape: &self.fwd_tape,
             }
         }
     }
@@ -441,8 +425,6 @@ impl PairGraph {
 struct Adjacency<'a> {
     off: &'a [u32],
     arcs: &'a [Arc],
-    /// `(pair id, head)` per arc, padded (see [`PairGraph::fwd_tape`]).
-    tape: &'a [(u32, u32)],
 }
 
 impl<'a> Adjacency<'a> {
@@ -450,23 +432,6 @@ impl<'a> Adjacency<'a> {
     fn of(&self, v: u32) -> &'a [Arc] {
         let v = v as usize;
         &self.arcs[self.off[v] as usize..self.off[v + 1] as usize]
-    }
-
-    /// Appends `(pair id, head)` of `v`'s arcs to `tape` at `t` and returns
-    /// the new end: four entries in one copy (a node rarely has more), so
-    /// that the common case has no loop and no branch to mispredict; the
-    /// copy's excess is overwritten by the next node's.
-    #[inline]
-    fn record(&self, v: u32, tape: &mut [(u32, u32)], t: usize) -> usize {
-        let (lo, hi) = (
-            self.off[v as usize] as usize,
-            self.off[v as usize + 1] as usize,
-        );
-        tape[t..t + 4].copy_from_slice(&self.tape[lo..lo + 4]);
-        if hi - lo > 4 {
-            tape[t + 4..t + (hi - lo)].copy_from_slice(&self.tape[lo + 4..hi]);
-        }
-        t + (hi - lo)
     }
 }
 
@@ -584,7 +549,8 @@ const WORDS: usize = BUCKETS / 64;
 /// Relaxes arc `$a` out of a settled node with state `$sv` into the bucket
 /// queue `$q` (`bucket(d) = round(d * inv) mod BUCKETS`), branch-free: the
 /// node is always written after the bucket's last entry, and the bucket's
-/// length grows only if it improves the head. Counts ties into `sigma`; if
+/// length grows only if it improves the head. Counts ties into `sigma` and
+/// records the arc in `$tape` at `$t` if it lowers or ties the head; if
 /// `$ties`, keeps the smallest gap between two candidate distances of a node
 /// in `$gap` (a float minimum keeps the check off the general registers).
 /// A bucket that is full wraps around onto its own entries; the search
@@ -592,7 +558,7 @@ const WORDS: usize = BUCKETS / 64;
 /// than a function: as a function (even `inline(always)`) the Dial loop ran
 /// some 10 % slower.
 macro_rules! relax {
-    ($st:ident, $q:ident, $sv:ident, $a:ident, $gap:ident, $cap:ident, $ties:ident) => {{
+    ($st:ident, $q:ident, $sv:ident, $a:ident, $gap:ident, $cap:ident, $ties:ident, $tape:ident, $t:ident) => {{
         let nd = $sv.dist + $a.len;
         let w = &mut $st[$a.node as usize];
         if $ties {
@@ -608,7 +574,11 @@ macro_rules! relax {
         // branch as it did a select or mask (twice the mispredictions).
         let kept = w.sigma * f64::from(u8::from(!improved));
         w.sigma = kept + keep_if(counts, $sv.sigma);
-        w.dist = std::hint::select_unpredictable(improved, nd, w.dist);
+        // Recorded for the accumulation if it may end on a shortest path.
+        $tape[$t] = ($a.pair, $a.node);
+        $t += usize::from(counts);
+        // `min` rather than a select on `improved`, which LLVM made a branch.
+        w.dist = nd.min(w.dist);
         let b = round_small(nd * $q.inv) & (BUCKETS - 1);
         let len = $q.lens[b] as usize;
         $q.entries[b][len & ($cap - 1)] = $a.node;
@@ -731,11 +701,13 @@ struct Scratch {
     st: Vec<NodeState>,
     /// Nodes in settling order (NetworkX's `S`); `order[0]` is the source.
     order: Vec<u32>,
-    /// `(pair id, head)` of every arc a fast search relaxed, in the order
-    /// their tails were settled (then the arcs into the dead-end tree nodes
-    /// it added), the first `tape_len`: the accumulation runs over it
-    /// backwards in one flat loop, with no per-node loop whose exit (a
-    /// node's 1-4 arcs) mispredicts.
+    /// `(pair id, head)` of every arc a fast search relaxed that lowered or
+    /// tied its head's distance (no other can end on a shortest path), in
+    /// the order their tails were settled, then the arcs into the dead-end
+    /// tree nodes it added; the first `tape_len`. The relaxation appends
+    /// branch-free (always writes, advances by 0 or 1), and the accumulation
+    /// runs over it backwards in one flat loop, with no per-node loop whose
+    /// exit (a node's 1-4 arcs) mispredicts.
     tape: Vec<(u32, u32)>,
     tape_len: usize,
     radix: RadixHeap,
@@ -759,10 +731,11 @@ impl Scratch {
     /// Buffers for `n` nodes and `arcs` node pairs.
     fn new(n: usize, arcs: usize, strategy: Strategy) -> Self {
         let extra = if strategy == Strategy::Exact { n } else { 0 };
+        // Room for every arc and every tree node.
         let tape = if strategy == Strategy::Exact {
             0
         } else {
-            arcs + n + 4
+            arcs + n + 1
         };
         Self {
             st: vec![UNREACHED; n],
@@ -963,7 +936,6 @@ impl Scratch {
                 continue; // stale entry
             }
             order.push(v);
-            t = g.record(v, tape, t);
             for a in g.of(v) {
                 let nd = sv.dist + a.len;
                 let w = &mut st[a.node as usize];
@@ -972,8 +944,12 @@ impl Scratch {
                     w.dist = nd;
                     w.sigma = sv.sigma;
                     radix.push(nd.to_bits(), a.node);
+                    tape[t] = (a.pair, a.node);
+                    t += 1;
                 } else if nd == w.dist {
                     w.sigma += sv.sigma;
+                    tape[t] = (a.pair, a.node);
+                    t += 1;
                 }
             }
         }
@@ -1087,9 +1063,8 @@ impl Scratch {
                 st[v as usize].settled = true;
                 order_buf[settled] = v;
                 settled += 1;
-                t = g.record(v, tape, t);
                 for a in g.of(v) {
-                    relax!(st, q, sv, a, gap, CAP, TIES);
+                    relax!(st, q, sv, a, gap, CAP, TIES, tape, t);
                 }
             }
             idx = (idx + 1) & (BUCKETS - 1);
@@ -1174,9 +1149,8 @@ impl Scratch {
                 st[v as usize].settled = true;
                 order[settled] = v;
                 settled += 1;
-                t = g.record(v, tape, t);
                 for a in g.of(v) {
-                    relax!(st, q, sv, a, gap, CAP, TIES);
+                    relax!(st, q, sv, a, gap, CAP, TIES, tape, t);
                 }
                 let pushed = q.lens[idx] as usize;
                 if pushed > 0 {
@@ -1279,7 +1253,7 @@ impl Scratch {
     }
 
     /// [`accumulate_exact`](Self::accumulate_exact) for positive lengths,
-    /// over the arcs the search relaxed ([`Scratch::tape`]) backwards:
+    /// over the arcs the search recorded ([`Scratch::tape`]) backwards:
     /// every arc out of `w` comes before every arc into `w` whose tail
     /// precedes `w` on a shortest path, so `w`'s dependency is complete when
     /// those are reached. One flat, branch-free loop (adding `0.0` for arcs
