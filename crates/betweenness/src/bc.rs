@@ -269,26 +269,22 @@ impl PairGraph {
             };
             pairs
         ];
-        let mut fwd_to_rev = vec![0u32; pairs];
-        for (i, a) in fwd.iter().enumerate() {
+        for (a, &tail) in fwd.iter_mut().zip(&fwd_tail) {
             let pos = &mut fill[a.node as usize];
             rev[*pos as usize] = Arc {
                 len: a.len,
-                node: fwd_tail[i],
+                node: tail,
                 pair: *pos,
             };
-            fwd_to_rev[i] = *pos;
+            a.pair = *pos;
             *pos += 1;
-        }
-        for (a, &p) in fwd.iter_mut().zip(&fwd_to_rev) {
-            a.pair = p;
         }
         let mut edge_pair = vec![NONE; m];
         let mut pair_keys = vec![0u32; pairs];
         for e in 0..m {
             let f = edge_fwd[e];
             if f != NONE && g.length(e as u32) == fwd[f as usize].len {
-                let p = fwd_to_rev[f as usize];
+                let p = fwd[f as usize].pair;
                 edge_pair[e] = p;
                 pair_keys[p as usize] += 1;
             }
@@ -940,17 +936,18 @@ impl Scratch {
                 let nd = sv.dist + a.len;
                 let w = &mut st[a.node as usize];
                 *near_tie |= (nd - w.dist).abs() <= tie_tol;
+                if nd > w.dist {
+                    continue;
+                }
                 if nd < w.dist {
                     w.dist = nd;
                     w.sigma = sv.sigma;
                     radix.push(nd.to_bits(), a.node);
-                    tape[t] = (a.pair, a.node);
-                    t += 1;
-                } else if nd == w.dist {
+                } else {
                     w.sigma += sv.sigma;
-                    tape[t] = (a.pair, a.node);
-                    t += 1;
                 }
+                tape[t] = (a.pair, a.node);
+                t += 1;
             }
         }
         *tape_len = t;
@@ -1046,7 +1043,7 @@ impl Scratch {
         let mut idx = 0usize;
         let mut overflow = false;
         while let Some(found) = next_bucket(q.occupied, idx) {
-            idx = found & (BUCKETS - 1);
+            idx = found;
             q.occupied[idx >> 6] &= !(1u64 << (idx & 63));
             let len = q.lens[idx] as usize;
             q.lens[idx] = 0;
@@ -1116,7 +1113,6 @@ impl Scratch {
             }
         };
         'buckets: while let Some(idx) = next_bucket(q.occupied, cur & (BUCKETS - 1)) {
-            let idx = idx & (BUCKETS - 1);
             cur += idx.wrapping_sub(cur & (BUCKETS - 1)) & (BUCKETS - 1);
             q.occupied[idx >> 6] &= !(1u64 << (idx & 63));
             let len = q.lens[idx] as usize;
@@ -1280,7 +1276,9 @@ impl Scratch {
             let arc = rev[pair as usize];
             let sw = st[w as usize];
             let v = &mut st[arc.node as usize];
-            // NetworkX's `coeff = (1 + delta[w]) / sigma[w]`, then `sigma[v] * coeff`.
+            // NetworkX's `coeff = (1 + delta[w]) / sigma[w]`, then `sigma[v] * coeff`;
+            // once per arc, as the flat loop sees no node boundaries (keeping
+            // 1 / sigma per node instead measured no faster).
             let coeff = (weight + sw.delta) / sw.sigma;
             let c = keep_if(v.dist + arc.len == sw.dist, v.sigma * coeff);
             pair_acc[pair as usize] += c;
