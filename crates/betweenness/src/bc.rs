@@ -80,6 +80,8 @@ use crate::fold::Folding;
 use crate::heap::RadixHeap;
 use crate::rng::SplitMix64;
 
+mod sweep;
+
 /// Edge and node betweenness from one pass of Brandes' algorithm.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Betweenness {
@@ -865,41 +867,8 @@ impl Scratch {
                 fold_tmp,
                 ..
             } = &mut *self;
-            let reached_count = order.len() as f64;
             let reached = |x: u32| st[x as usize].dist.is_finite();
-            // q[k]: number of targets of member k; sum[k]: sum over k's
-            // subtree of q - depth; above[k]: ancestors of k (root excluded)
-            // that the root does not reach.
-            let len = members.len();
-            fold_tmp.clear();
-            fold_tmp.resize(len, (0.0, 0.0, 0.0));
-            for k in 1..len {
-                let p = fold.parent[base + k] as usize;
-                let above = fold_tmp[p].2
-                    + if p != 0 && !reached(members[p]) {
-                        1.0
-                    } else {
-                        0.0
-                    };
-                let x = members[k];
-                let q = reached_count + above - if reached(x) { 1.0 } else { 0.0 };
-                fold_tmp[k] = (q, q - f64::from(fold.depth[base + k]), above);
-            }
-            for k in (1..len).rev() {
-                let (q, sum, _) = fold_tmp[k];
-                let x = members[k] as usize;
-                let sub = f64::from(fold.sub[base + k]);
-                // Paths from the members below x (x included) across x's arc.
-                let across = sum + sub * f64::from(fold.depth[base + k]);
-                pair_acc[fold.chain_pair[base + k] as usize] += across;
-                // x is inner to the same paths except its own; the `+ sub`
-                // undoes the `-sub(x)` start of delta, which the
-                // accumulation added for a reached x.
-                node_acc[x] += across - q + if reached(x as u32) { sub } else { 0.0 };
-                let p = fold.parent[base + k] as usize;
-                fold_tmp[p].1 += sum;
-            }
-            node_acc[r as usize] += fold_tmp[0].1;
+            add_chains(fold, gi, fold_tmp, reached, order.len(), pair_acc, node_acc);
             for &x in &members[1..] {
                 self.st[x as usize] = UNREACHED;
             }
@@ -1290,6 +1259,61 @@ impl Scratch {
     }
 }
 
+/// The chain arcs and chain nodes of fold group `gi` (more than one member)
+/// after its root's search has been accumulated with the group's target
+/// weights (see [`Scratch::run_group`]): each gets, from each member below
+/// it, the number of that member's targets beyond it, in closed form.
+/// `reached(x)`: whether the root's search reached node `x`; `reached_count`:
+/// how many nodes it reached, the root included.
+fn add_chains(
+    fold: &Folding,
+    gi: usize,
+    fold_tmp: &mut Vec<(f64, f64, f64)>,
+    reached: impl Fn(u32) -> bool,
+    reached_count: usize,
+    pair_acc: &mut [f64],
+    node_acc: &mut [f64],
+) {
+    let range = fold.range(gi);
+    let base = range.start;
+    let members = &fold.members[range];
+    let r = members[0];
+    let reached_count = reached_count as f64;
+    // q[k]: number of targets of member k; sum[k]: sum over k's
+    // subtree of q - depth; above[k]: ancestors of k (root excluded)
+    // that the root does not reach.
+    let len = members.len();
+    fold_tmp.clear();
+    fold_tmp.resize(len, (0.0, 0.0, 0.0));
+    for k in 1..len {
+        let p = fold.parent[base + k] as usize;
+        let above = fold_tmp[p].2
+            + if p != 0 && !reached(members[p]) {
+                1.0
+            } else {
+                0.0
+            };
+        let x = members[k];
+        let q = reached_count + above - if reached(x) { 1.0 } else { 0.0 };
+        fold_tmp[k] = (q, q - f64::from(fold.depth[base + k]), above);
+    }
+    for k in (1..len).rev() {
+        let (q, sum, _) = fold_tmp[k];
+        let x = members[k] as usize;
+        let sub = f64::from(fold.sub[base + k]);
+        // Paths from the members below x (x included) across x's arc.
+        let across = sum + sub * f64::from(fold.depth[base + k]);
+        pair_acc[fold.chain_pair[base + k] as usize] += across;
+        // x is inner to the same paths except its own; the `+ sub`
+        // undoes the `-sub(x)` start of delta, which the
+        // accumulation added for a reached x.
+        node_acc[x] += across - q + if reached(x as u32) { sub } else { 0.0 };
+        let p = fold.parent[base + k] as usize;
+        fold_tmp[p].1 += sum;
+    }
+    node_acc[r as usize] += fold_tmp[0].1;
+}
+
 /// Raw (unscaled) pair and node sums over `sources` (external ids); node
 /// sums are returned by external id.
 fn raw_sums(g: &PairGraph, sources: &[u32], strategy: Strategy) -> (Vec<f64>, Vec<f64>) {
@@ -1325,6 +1349,28 @@ fn sum_over(
     items: usize,
     work: impl Fn(&mut Scratch, usize, &mut [f64], &mut [f64]) + Sync,
 ) -> (Vec<f64>, Vec<f64>) {
+    sum_over_chunks(
+        g,
+        items,
+        || Scratch::new(g.n, g.fwd.len(), strategy),
+        |scratch, range, pair_acc, node_acc| {
+            for i in range {
+                work(scratch, i, pair_acc, node_acc);
+            }
+        },
+    )
+}
+
+/// Runs `work(scratch, chunk, pair_acc, node_acc)` over [`CHUNKS`] fixed
+/// chunks of `0..items` in parallel, `scratch` from `new_scratch` per
+/// thread, and sums the chunks' accumulators in order (so the result does
+/// not depend on the number of threads). Node sums come back by external id.
+fn sum_over_chunks<S>(
+    g: &PairGraph,
+    items: usize,
+    new_scratch: impl Fn() -> S + Sync + Send,
+    work: impl Fn(&mut S, std::ops::Range<usize>, &mut [f64], &mut [f64]) + Sync + Send,
+) -> (Vec<f64>, Vec<f64>) {
     let pairs = g.rev.len();
     let n = g.n;
     if items == 0 {
@@ -1337,17 +1383,12 @@ fn sum_over(
         .collect();
     let parts: Vec<(Vec<f64>, Vec<f64>)> = chunks
         .into_par_iter()
-        .map_init(
-            || Scratch::new(n, g.fwd.len(), strategy),
-            |scratch, range| {
-                let mut pair_acc = vec![0.0; pairs];
-                let mut node_acc = vec![0.0; n];
-                for i in range {
-                    work(scratch, i, &mut pair_acc, &mut node_acc);
-                }
-                (pair_acc, node_acc)
-            },
-        )
+        .map_init(&new_scratch, |scratch, range| {
+            let mut pair_acc = vec![0.0; pairs];
+            let mut node_acc = vec![0.0; n];
+            work(scratch, range, &mut pair_acc, &mut node_acc);
+            (pair_acc, node_acc)
+        })
         .collect();
     let mut parts = parts.into_iter();
     let (mut pair_sum, mut node_sum) = parts.next().unwrap_or_default();
@@ -1428,6 +1469,8 @@ pub(crate) enum Force {
     Auto,
     /// `Auto` with one search per source (no fold groups).
     Unfolded,
+    /// `Auto` without the hierarchy sweeps (see [`sweep`]).
+    Classic,
     #[cfg(test)]
     Exact,
     #[cfg(test)]
@@ -1439,10 +1482,18 @@ pub(crate) enum Force {
 }
 
 pub(crate) fn betweenness_with(g: &Csr, force: Force) -> Betweenness {
+    betweenness_and_stats(g, force).0
+}
+
+/// [`betweenness_with`] and, when the sweeps were considered, what they did.
+pub(crate) fn betweenness_and_stats(
+    g: &Csr,
+    force: Force,
+) -> (Betweenness, Option<sweep::SweepStats>) {
     let pg = PairGraph::new(g);
     let sources = all_sources(pg.n);
     let strategy = match force {
-        Force::Auto | Force::Unfolded => pg.strategy(),
+        Force::Auto | Force::Unfolded | Force::Classic => pg.strategy(),
         #[cfg(test)]
         Force::Exact => Strategy::Exact,
         #[cfg(test)]
@@ -1457,12 +1508,24 @@ pub(crate) fn betweenness_with(g: &Csr, force: Force) -> Betweenness {
         #[cfg(test)]
         Force::Light => Strategy::Exact,
     };
+    let mut stats = None;
     let raw = if strategy == Strategy::Exact || force == Force::Unfolded {
         raw_sums(&pg, &sources, strategy)
+    } else if force == Force::Auto {
+        let (raw, s) = sweep::raw_sums_swept(&pg, &pg.folding(), strategy);
+        stats = Some(s);
+        raw
     } else {
         raw_sums_folded(&pg, &pg.folding(), strategy)
     };
-    finish(&pg, raw, None)
+    (finish(&pg, raw, None), stats)
+}
+
+/// [`betweenness`] without the hierarchy sweeps: every fold group gets a
+/// bucket-queue (or radix-heap) search. The same values up to summation
+/// order; for benchmarks and cross-checks.
+pub fn betweenness_classic(g: &Csr) -> Betweenness {
+    betweenness_with(g, Force::Classic)
 }
 
 /// Exact edge and node betweenness in one pass (see the [module docs](self)

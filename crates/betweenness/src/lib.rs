@@ -51,6 +51,7 @@ pub mod bc;
 mod csr;
 mod fold;
 mod heap;
+mod hierarchy;
 mod path;
 mod rng;
 pub mod testgraph;

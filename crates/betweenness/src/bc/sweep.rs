@@ -1,0 +1,572 @@
+//! Brandes from each fold group over a contraction hierarchy, in flat sweeps.
+//!
+//! When a source's shortest paths are unique, with every other candidate
+//! distance more than `tie_tol` away, they form a tree, all path counts are
+//! 1, and the dependencies are subtree sums: integers, which the classic
+//! search and NetworkX compute exactly too. Then no priority queue is needed
+//! over the whole graph. With a [`Hierarchy`] (PHAST, Delling et al. 2011):
+//!
+//! 1. a small Dijkstra from the source over the arcs that go up in rank;
+//! 2. one pass over the arcs that go down, sorted by head in descending
+//!    rank: `d[head] = min(d[head], d[tail] + len)`, keeping the second
+//!    smallest candidate too. Every node's distance is now exact up to
+//!    rounding, and a node whose two best candidates lie within `tie_tol`
+//!    marks a (near-)tie;
+//! 3. if there is none, the same arcs backwards add each node's subtree sum
+//!    to the tree arc into it (the one whose candidate gave its distance),
+//!    then the up-search's tree arcs in reverse settling order.
+//!
+//! Both passes are single flat loops with no data-dependent branch, over
+//! arrays in sweep order. The sums land on hierarchy arcs, summed over a
+//! chunk of sources; a shortcut's sum is passed to its two parts at the end.
+//! Because the hierarchy keeps every path within `tie_tol` of shortest (see
+//! [`crate::hierarchy`]), a tie anywhere in the source's shortest paths
+//! shows up as two close candidates at some node, and that source gets the
+//! classic search instead ([`Scratch::run_group`]), as do all remaining
+//! sources of a chunk where ties turn out to be common.
+//!
+//! On a street network with real (surveyed) lengths ties are rare, and the
+//! sweeps take about a third of the classic search's time per source.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use super::{PairGraph, Scratch, Strategy, add_chains, keep_if, sum_over_chunks};
+use crate::fold::Folding;
+use crate::hierarchy::Hierarchy;
+
+/// An arc going down in rank, by sweep positions.
+#[derive(Debug, Clone, Copy)]
+struct DownArc {
+    tail: u32,
+    head: u32,
+    len: f64,
+    /// Hierarchy arc id.
+    id: u32,
+}
+
+/// An arc going up in rank out of a node (CSR by tail position).
+#[derive(Debug, Clone, Copy)]
+struct UpArc {
+    head: u32,
+    id: u32,
+    len: f64,
+}
+
+/// The hierarchy laid out for the sweeps. Position `p` is the node of rank
+/// `n - 1 - p`, so the downward pass runs over ascending positions.
+#[derive(Debug)]
+pub(super) struct Sweep {
+    /// Internal node id to position, and back.
+    pos: Vec<u32>,
+    node_at: Vec<u32>,
+    up_off: Vec<u32>,
+    up: Vec<UpArc>,
+    /// Sorted by head position, then tail position.
+    down: Vec<DownArc>,
+    /// Parts of shortcut `originals + i`.
+    parts: Vec<(u32, u32)>,
+    /// Hierarchy arcs `0..originals` are the forward arcs of the pair graph.
+    originals: usize,
+    tol: f64,
+}
+
+impl Sweep {
+    pub(super) fn new(g: &PairGraph) -> Self {
+        let n = g.n;
+        let input =
+            (0..n as u32).flat_map(|u| g.fwd_arcs(u).iter().map(move |a| (u, a.node, a.len)));
+        let h = Hierarchy::build(n, input, g.tie_tol);
+        let pos: Vec<u32> = h.rank.iter().map(|&r| (n - 1) as u32 - r).collect();
+        let mut node_at = vec![0u32; n];
+        for (v, &p) in pos.iter().enumerate() {
+            node_at[p as usize] = v as u32;
+        }
+        let mut down = Vec::new();
+        let mut up_off = vec![0u32; n + 1];
+        for &id in &h.kept {
+            let a = h.arcs[id as usize];
+            let (tail, head) = (pos[a.tail as usize], pos[a.head as usize]);
+            if tail < head {
+                down.push(DownArc {
+                    tail,
+                    head,
+                    len: a.len,
+                    id,
+                });
+            } else {
+                up_off[tail as usize + 1] += 1;
+            }
+        }
+        down.sort_unstable_by_key(|a| (a.head, a.tail, a.id));
+        for p in 0..n {
+            up_off[p + 1] += up_off[p];
+        }
+        let mut fill = up_off[..n].to_vec();
+        let mut up = vec![
+            UpArc {
+                head: 0,
+                id: 0,
+                len: 0.0
+            };
+            up_off[n] as usize
+        ];
+        for &id in &h.kept {
+            let a = h.arcs[id as usize];
+            let (tail, head) = (pos[a.tail as usize], pos[a.head as usize]);
+            if tail > head {
+                let at = &mut fill[tail as usize];
+                up[*at as usize] = UpArc {
+                    head,
+                    id,
+                    len: a.len,
+                };
+                *at += 1;
+            }
+        }
+        let originals = g.fwd.len();
+        let parts = h.arcs[originals..]
+            .iter()
+            .map(|a| a.parts.expect("arcs after the input arcs are shortcuts"))
+            .collect();
+        Self {
+            pos,
+            node_at,
+            up_off,
+            up,
+            down,
+            parts,
+            originals,
+            tol: g.tie_tol,
+        }
+    }
+
+    fn arcs(&self) -> usize {
+        self.originals + self.parts.len()
+    }
+}
+
+/// Sources swept together, one per lane: the passes over the arcs are the
+/// same for all of them, so their loop and arc loads are shared and the
+/// per-lane arithmetic runs in vector registers.
+pub(super) const LANES: usize = 8;
+
+/// Per node, per lane: distance, second-best candidate, subtree sum.
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    d: [f64; LANES],
+    second: [f64; LANES],
+    flow: [f64; LANES],
+}
+
+const EMPTY: Slot = Slot {
+    d: [f64::INFINITY; LANES],
+    second: [f64::INFINITY; LANES],
+    flow: [0.0; LANES],
+};
+
+/// `min` and `max` for values that are never NaN, as single instructions
+/// (`f64::min` also orders NaN, which costs a compare and a blend).
+#[inline(always)]
+fn lo(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
+#[inline(always)]
+fn hi(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
+/// One lane's up-search.
+#[derive(Debug)]
+struct UpSearch {
+    /// Distances and tree arcs `(tail position, arc id)`.
+    dist: Vec<f64>,
+    par: Vec<(u32, u32)>,
+    touched: Vec<u32>,
+    settled: Vec<u32>,
+}
+
+impl UpSearch {
+    /// Dijkstra over the up arcs from position `r`; whether two candidate
+    /// distances of a node came within `tol`.
+    fn run(&mut self, sw: &Sweep, r: u32, heap: &mut BinaryHeap<Reverse<(u64, u32)>>) -> bool {
+        let mut near = false;
+        heap.clear();
+        self.dist[r as usize] = 0.0;
+        self.touched.push(r);
+        heap.push(Reverse((0.0f64.to_bits(), r)));
+        while let Some(Reverse((key, p))) = heap.pop() {
+            let d = self.dist[p as usize];
+            if key != d.to_bits() {
+                continue; // stale
+            }
+            self.settled.push(p);
+            let arcs = &sw.up[sw.up_off[p as usize] as usize..sw.up_off[p as usize + 1] as usize];
+            for a in arcs {
+                let nd = d + a.len;
+                let w = a.head as usize;
+                let old = self.dist[w];
+                near |= (nd - old).abs() <= sw.tol;
+                if nd < old {
+                    if old == f64::INFINITY {
+                        self.touched.push(a.head);
+                    }
+                    self.dist[w] = nd;
+                    self.par[w] = (p, a.id);
+                    heap.push(Reverse((nd.to_bits(), a.head)));
+                }
+            }
+        }
+        near
+    }
+
+    fn clear(&mut self) {
+        for &p in &self.touched {
+            self.dist[p as usize] = f64::INFINITY;
+        }
+        self.touched.clear();
+        self.settled.clear();
+    }
+}
+
+/// Per-thread buffers of the sweeps, reused across sources.
+#[derive(Debug)]
+pub(super) struct SweepScratch {
+    slot: Vec<Slot>,
+    up: Vec<UpSearch>,
+    heap: BinaryHeap<Reverse<(u64, u32)>>,
+    /// Sums per hierarchy arc over the chunk's swept sources.
+    arc_acc: Vec<f64>,
+    /// Per position: summed target weight of the swept sources that reach
+    /// it (it is an inner node of all their paths to it but its own).
+    reach: Vec<f64>,
+}
+
+impl SweepScratch {
+    fn new(sw: &Sweep) -> Self {
+        let n = sw.pos.len();
+        Self {
+            slot: vec![EMPTY; n],
+            up: (0..LANES)
+                .map(|_| UpSearch {
+                    dist: vec![f64::INFINITY; n],
+                    par: vec![(0, 0); n],
+                    touched: Vec::new(),
+                    settled: Vec::new(),
+                })
+                .collect(),
+            heap: BinaryHeap::new(),
+            arc_acc: vec![0.0; sw.arcs()],
+            reach: vec![0.0; n],
+        }
+    }
+
+    /// Brandes from every member of the fold groups `groups` (at most
+    /// [`LANES`]) by one sweep from each root, as [`Scratch::run_group`]
+    /// does by one search per group. Returns per lane whether its group is
+    /// done; a group whose root's shortest paths have a (near-)tie is not
+    /// (nothing of it was added).
+    fn run_groups(
+        &mut self,
+        sw: &Sweep,
+        fold: &Folding,
+        groups: &[usize],
+        fold_tmp: &mut Vec<(f64, f64, f64)>,
+        pair_acc: &mut [f64],
+        node_acc: &mut [f64],
+    ) -> [bool; LANES] {
+        debug_assert!(groups.len() <= LANES);
+        let mut root = [u32::MAX; LANES];
+        let mut weight = [0.0; LANES];
+        let mut near = [false; LANES];
+        for s in &mut self.slot {
+            // Field by field: a `fill(EMPTY)` copied the 192 bytes with a call per node.
+            s.d = [f64::INFINITY; LANES];
+            s.second = [f64::INFINITY; LANES];
+            s.flow = [0.0; LANES];
+        }
+        for (l, &gi) in groups.iter().enumerate() {
+            let members = &fold.members[fold.range(gi)];
+            root[l] = sw.pos[members[0] as usize];
+            weight[l] = members.len() as f64;
+            let up = &mut self.up[l];
+            near[l] = up.run(sw, root[l], &mut self.heap);
+            for &p in &up.touched {
+                self.slot[p as usize].d[l] = up.dist[p as usize];
+            }
+        }
+        let slot: &mut [Slot] = &mut self.slot;
+        for a in &sw.down {
+            // Down arcs run from lower to higher positions.
+            let (before, from_head) = slot.split_at_mut(a.head as usize);
+            let tail = &before[a.tail as usize];
+            let h = &mut from_head[0];
+            let c: [f64; LANES] = std::array::from_fn(|l| tail.d[l] + a.len);
+            h.second = std::array::from_fn(|l| lo(h.second[l], hi(c[l], h.d[l])));
+            h.d = std::array::from_fn(|l| lo(h.d[l], c[l]));
+        }
+        let mut reached = [0usize; LANES];
+        for (s, reach) in slot.iter_mut().zip(self.reach.iter_mut()) {
+            let mut sum = 0.0;
+            for l in 0..LANES {
+                near[l] |= s.second[l] - s.d[l] <= sw.tol;
+                let hit = s.d[l] < f64::INFINITY;
+                s.flow[l] = keep_if(hit, weight[l]);
+                sum += s.flow[l];
+                reached[l] += usize::from(hit);
+            }
+            *reach += sum;
+        }
+        let lanes = groups.len();
+        let done: [bool; LANES] = std::array::from_fn(|l| l < lanes && !near[l]);
+        if done[..lanes].contains(&false) {
+            // Take the tied lanes out again, exactly (small integers).
+            for (s, reach) in slot.iter_mut().zip(self.reach.iter_mut()) {
+                for (flow, _) in s.flow[..lanes].iter_mut().zip(done).filter(|(_, ok)| !ok) {
+                    *reach -= *flow;
+                    *flow = 0.0;
+                }
+            }
+        }
+        for (l, &gi) in groups.iter().enumerate() {
+            if !done[l] {
+                continue;
+            }
+            self.reach[root[l] as usize] -= weight[l];
+            // Target weights as in `Scratch::run_group`: members below a node
+            // in the fold tree reach it over their chains, not over the root.
+            let range = fold.range(gi);
+            let base = range.start;
+            for (k, &x) in fold.members[range].iter().enumerate().skip(1) {
+                let s = &mut slot[sw.pos[x as usize] as usize];
+                if s.d[l] < f64::INFINITY {
+                    s.flow[l] -= f64::from(fold.sub[base + k]);
+                }
+            }
+        }
+        let arc_acc: &mut [f64] = &mut self.arc_acc;
+        for a in sw.down.iter().rev() {
+            let (before, from_head) = slot.split_at_mut(a.head as usize);
+            let tail = &mut before[a.tail as usize];
+            let head = &from_head[0];
+            // Exactly the candidate that gave the head its distance (no
+            // other came within `tol`); unreached heads carry 0.
+            let f: [f64; LANES] =
+                std::array::from_fn(|l| keep_if(tail.d[l] + a.len == head.d[l], head.flow[l]));
+            tail.flow = std::array::from_fn(|l| tail.flow[l] + f[l]);
+            // Pairwise: independent adds (the sum is exact either way, integers).
+            let sum = ((f[0] + f[1]) + (f[2] + f[3])) + ((f[4] + f[5]) + (f[6] + f[7]));
+            arc_acc[a.id as usize] += sum;
+        }
+        for (l, &gi) in groups.iter().enumerate() {
+            let up = &mut self.up[l];
+            if done[l] {
+                for &p in up.settled.iter().rev() {
+                    let f = slot[p as usize].flow[l];
+                    if p != root[l] && slot[p as usize].d[l] == up.dist[p as usize] {
+                        let (tail, id) = up.par[p as usize];
+                        slot[tail as usize].flow[l] += f;
+                        arc_acc[id as usize] += f;
+                    }
+                }
+                if fold.range(gi).len() > 1 {
+                    let reached_at =
+                        |x: u32| slot[sw.pos[x as usize] as usize].d[l] < f64::INFINITY;
+                    add_chains(
+                        fold, gi, fold_tmp, reached_at, reached[l], pair_acc, node_acc,
+                    );
+                }
+            }
+            up.clear();
+        }
+        done
+    }
+
+    /// Passes the chunk's arc sums down to the pair graph's arcs (a shortcut
+    /// to its parts, created before it) and into the pair and node sums.
+    fn flush(&mut self, sw: &Sweep, g: &PairGraph, pair_acc: &mut [f64], node_acc: &mut [f64]) {
+        let acc = &mut self.arc_acc;
+        for i in (0..sw.parts.len()).rev() {
+            let f = std::mem::take(&mut acc[sw.originals + i]);
+            let (a, b) = sw.parts[i];
+            acc[a as usize] += f;
+            acc[b as usize] += f;
+        }
+        for (f, arc) in acc.iter_mut().zip(&g.fwd) {
+            // A node's dependency is its in-flow less its own target weight.
+            pair_acc[arc.pair as usize] += *f;
+            node_acc[arc.node as usize] += *f;
+            *f = 0.0;
+        }
+        for (p, reach) in self.reach.iter_mut().enumerate() {
+            node_acc[sw.node_at[p] as usize] -= std::mem::take(reach);
+        }
+    }
+}
+
+/// A chunk gives up on the sweeps once this many of its sources had ties and
+/// they are more than half of those tried (a tied source costs a lane of a
+/// sweep and then its classic search).
+const GIVE_UP_AFTER: usize = 8;
+
+/// Sources probed by the classic search before the hierarchy is built; if
+/// half of them meet a (near-)tie, ties are the rule (lengths on a coarse
+/// raster, unit grids) and the sweeps are not tried.
+const PROBES: usize = 8;
+
+/// What the sweeps did in one betweenness computation.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct SweepStats {
+    /// Fold groups (searches) in all.
+    pub groups: usize,
+    /// Groups done by a sweep.
+    pub swept: usize,
+    /// Groups tried in a sweep that had a (near-)tie and got the classic search.
+    pub tied: usize,
+    /// Whether the probes found ties common and the sweeps were not tried.
+    pub skipped: bool,
+}
+
+/// Whether at least half of [`PROBES`] sources spread over the graph meet
+/// a (near-)tie in the classic search.
+fn ties_common(g: &PairGraph, strategy: Strategy) -> bool {
+    let mut scratch = Scratch::new(g.n, g.fwd.len(), strategy);
+    scratch.tie_tol = g.tie_tol;
+    let mut tied = 0;
+    for i in 0..PROBES {
+        scratch.near_tie = false;
+        scratch.search_fast(g, strategy, (i * g.n / PROBES) as u32);
+        scratch.reset();
+        tied += usize::from(scratch.near_tie);
+    }
+    2 * tied >= PROBES
+}
+
+/// [`super::raw_sums_folded`] with the sweeps where they apply: the same
+/// sums (exactly, for every source without ties: integers).
+pub(super) fn raw_sums_swept(
+    g: &PairGraph,
+    fold: &Folding,
+    strategy: Strategy,
+) -> ((Vec<f64>, Vec<f64>), SweepStats) {
+    let mut stats = SweepStats {
+        groups: fold.groups(),
+        ..SweepStats::default()
+    };
+    if g.n < 2 || ties_common(g, strategy) {
+        stats.skipped = true;
+        return (super::raw_sums_folded(g, fold, strategy), stats);
+    }
+    let sw = Sweep::new(g);
+    let swept = AtomicUsize::new(0);
+    let tied = AtomicUsize::new(0);
+    let sums = sum_over_chunks(
+        g,
+        fold.groups(),
+        || {
+            (
+                Scratch::new(g.n, g.fwd.len(), strategy),
+                SweepScratch::new(&sw),
+            )
+        },
+        |(scratch, sweeps), range, pair_acc, node_acc| {
+            let (mut tried, mut ties) = (0, 0);
+            let mut next = range.start;
+            while next < range.end {
+                if ties >= GIVE_UP_AFTER && ties * 2 > tried {
+                    scratch.run_group(g, strategy, fold, next, pair_acc, node_acc);
+                    next += 1;
+                    continue;
+                }
+                let batch: Vec<usize> = (next..range.end.min(next + LANES)).collect();
+                next += batch.len();
+                tried += batch.len();
+                let fold_tmp = &mut scratch.fold_tmp;
+                let done = sweeps.run_groups(&sw, fold, &batch, fold_tmp, pair_acc, node_acc);
+                for (&gi, _) in batch.iter().zip(done).filter(|(_, ok)| !ok) {
+                    ties += 1;
+                    scratch.run_group(g, strategy, fold, gi, pair_acc, node_acc);
+                }
+                swept.fetch_add(batch.len(), Ordering::Relaxed);
+            }
+            tied.fetch_add(ties, Ordering::Relaxed);
+            sweeps.flush(&sw, g, pair_acc, node_acc);
+        },
+    );
+    stats.tied = tied.into_inner();
+    stats.swept = swept.into_inner() - stats.tied;
+    (sums, stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Force, betweenness_and_stats};
+    use crate::Csr;
+    use crate::testgraph::{GridParams, street_grid};
+
+    fn close(a: &[f64], b: &[f64]) {
+        for (i, (x, y)) in a.iter().zip(b).enumerate() {
+            assert!(
+                (x - y).abs() <= 1e-12 * x.abs().max(1e-300),
+                "{i}: {x} vs {y}"
+            );
+        }
+    }
+
+    #[test]
+    fn sweeps_give_the_classic_values_exactly() {
+        for seed in 0..4 {
+            let tg = street_grid(&GridParams::sized(25, 25), seed);
+            let g = Csr::from_edges(tg.n, &tg.edges).unwrap();
+            let (swept, stats) = betweenness_and_stats(&g, Force::Auto);
+            let stats = stats.unwrap();
+            assert!(!stats.skipped && stats.tied == 0, "{stats:?}");
+            assert_eq!(stats.swept, stats.groups);
+            // Tie-free sources give integer sums, so even the bits agree.
+            assert_eq!(swept, betweenness_and_stats(&g, Force::Classic).0);
+        }
+    }
+
+    #[test]
+    fn sources_with_ties_get_the_classic_search() {
+        // A jittered grid with a diamond of two exactly equal detours
+        // (10 + 20 m and 20 + 10 m) hung between two of its nodes.
+        let mut tg = street_grid(&GridParams::sized(12, 12), 5);
+        let (a, b) = (0u32, 1u32);
+        let (x, y) = (tg.n as u32, tg.n as u32 + 1);
+        tg.n += 2;
+        for (u, v, len) in [(a, x, 10.0), (x, b, 20.0), (a, y, 20.0), (y, b, 10.0)] {
+            tg.edges.push((u, v, len));
+            tg.edges.push((v, u, len));
+        }
+        let g = Csr::from_edges(tg.n, &tg.edges).unwrap();
+        let (swept, stats) = betweenness_and_stats(&g, Force::Auto);
+        let stats = stats.unwrap();
+        assert!(
+            !stats.skipped && stats.tied > 0 && stats.swept > 0,
+            "{stats:?}"
+        );
+        assert_eq!(stats.swept + stats.tied, stats.groups);
+        let exact = betweenness_and_stats(&g, Force::Exact).0;
+        close(&swept.edges, &exact.edges);
+        close(&swept.nodes, &exact.nodes);
+    }
+
+    #[test]
+    fn common_ties_skip_the_sweeps() {
+        let params = GridParams {
+            quantum_m: Some(50.0),
+            jitter_m: 0.0,
+            ..GridParams::sized(12, 12)
+        };
+        let tg = street_grid(&params, 1);
+        let g = Csr::from_edges(tg.n, &tg.edges).unwrap();
+        let (ours, stats) = betweenness_and_stats(&g, Force::Auto);
+        assert!(stats.unwrap().skipped);
+        let exact = betweenness_and_stats(&g, Force::Exact).0;
+        close(&ours.edges, &exact.edges);
+        close(&ours.nodes, &exact.nodes);
+    }
+}
