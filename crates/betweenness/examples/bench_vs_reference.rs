@@ -26,7 +26,7 @@ mod common;
 
 use std::time::Instant;
 
-use shyway_betweenness::bc::betweenness_unfolded;
+use shyway_betweenness::bc::betweenness_classic;
 use shyway_betweenness::testgraph::{GridParams, TestGraph, shuffle_nodes, street_grid};
 use shyway_betweenness::{Csr, betweenness};
 
@@ -103,7 +103,7 @@ struct Row {
     n: usize,
     m: usize,
     ours: f64,
-    unfolded: f64,
+    classic: f64,
     nk: Option<f64>,
     ours_cpu: Option<f64>,
     nk_cpu: Option<f64>,
@@ -175,11 +175,12 @@ fn main() {
         let ours_cpu = cpu0
             .zip(process_cpu_seconds())
             .map(|(a, b)| (b - a) / args.repeat as f64);
-        // The same without fold groups (one search per source), for the fold's own speed-up.
-        let unfolded = (0..args.repeat)
+        // The same without the hierarchy sweeps (a bucket-queue search per
+        // fold group), for the sweeps' own speed-up.
+        let classic = (0..args.repeat)
             .map(|_| {
                 let t0 = Instant::now();
-                std::hint::black_box(betweenness_unfolded(&g));
+                std::hint::black_box(betweenness_classic(&g));
                 t0.elapsed().as_secs_f64()
             })
             .fold(f64::INFINITY, f64::min);
@@ -214,7 +215,7 @@ fn main() {
             n: tg.n,
             m: tg.edges.len(),
             ours,
-            unfolded,
+            classic,
             nk: nk_secs,
             ours_cpu,
             nk_cpu,
@@ -230,7 +231,7 @@ fn main() {
     println!(
         "exact edge (+node) betweenness, {threads} threads; wall = best of {r} runs, \
          cpu = mean process CPU time of {r} runs (all threads); networkx: 1 run, 1 thread; \
-         unfold = ours with one search per source (no fold groups)",
+         classic = ours without the hierarchy sweeps (a bucket-queue search per fold group)",
         r = args.repeat
     );
     println!(
@@ -239,8 +240,8 @@ fn main() {
         "nodes",
         "edges",
         "ours s",
-        "unfold s",
-        "unf/ours",
+        "classic s",
+        "cl/ours",
         "nk s",
         "nk/ours",
         "ours cpu",
@@ -259,8 +260,8 @@ fn main() {
             r.n,
             r.m,
             r.ours,
-            r.unfolded,
-            fmt_ratio(Some(r.unfolded / r.ours)),
+            r.classic,
+            fmt_ratio(Some(r.classic / r.ours)),
             fmt_secs(r.nk),
             fmt_ratio(r.nk.map(|t| t / r.ours)),
             fmt_secs(r.ours_cpu),

@@ -66,6 +66,15 @@
 //!   of ties that reach already settled nodes — so that even then the
 //!   results agree.
 //!
+//! **Sweeps** (`sweep.rs`, the default for positive lengths): a source whose
+//! shortest paths have no (near-)tie has a shortest-path *tree*, path counts
+//! 1 and integer dependencies, so the search and accumulation can run as two
+//! flat passes over a contraction hierarchy (PHAST) instead, eight sources
+//! at a time in vector lanes: 2.3-3.2x less time on 5 km boxes of Milan
+//! than the searches below, and bitwise the same values. Sources with a tie
+//! get the classic search described next; if ties are the rule (probed on a
+//! few sources first) no hierarchy is built.
+//!
 //! Results are deterministic: sources are split into a fixed number of
 //! chunks, independent of the number of threads, and chunk sums are added in
 //! order.

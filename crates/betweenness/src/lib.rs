@@ -15,7 +15,8 @@
 //! * [`testgraph`]: deterministic synthetic street grids for tests and benchmarks.
 //!
 //! Betweenness runs in parallel over sources on the current rayon thread pool
-//! with per-thread buffers (no allocation per source). Lengths only matter
+//! with per-thread buffers (no allocation per source); sources without ties
+//! are swept over a contraction hierarchy ([`bc`] explains how). Lengths only matter
 //! through their ratios and sums; metres are the convention throughout.
 //!
 //! # Checked against and measured
@@ -25,9 +26,9 @@
 //! `tests/reference_crosscheck.rs` (including a real 1.2 km box of Milan)
 //! and on real 5 km boxes of Milan. On the 60 x 60 test grid (3,600 nodes,
 //! 7,807 edges, the size of a Milan test box) exact edge and node
-//! betweenness takes 0.14 s on 2 cores (0.27 CPU-seconds), 4.5-5x less than
-//! networkit; on real 5 km boxes of Milan (3,200-4,800 nodes) 0.25-0.64 s,
-//! 3-5x less than networkit and some 400x less than NetworkX. Run
+//! betweenness takes 0.03 s on 2 cores, 19-23x less than networkit; on real
+//! 5 km boxes of Milan (3,200-4,800 nodes) 0.05-0.11 s, 20-26x less than
+//! networkit and some 4,000x less than NetworkX. Run
 //! `cargo run -p shyway-betweenness --release --example bench_vs_reference`
 //! to reproduce; `tests/reference/bc/README.md` has the full table.
 //!

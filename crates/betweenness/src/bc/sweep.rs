@@ -8,10 +8,10 @@
 //!
 //! 1. a small Dijkstra from the source over the arcs that go up in rank;
 //! 2. one pass over the arcs that go down, sorted by head in descending
-//!    rank: `d[head] = min(d[head], d[tail] + len)`, keeping the second
-//!    smallest candidate too. Every node's distance is now exact up to
-//!    rounding, and a node whose two best candidates lie within `tie_tol`
-//!    marks a (near-)tie;
+//!    rank: `d[head] = min(d[head], d[tail] + len)`, noting how close a
+//!    candidate came to the head's distance so far. Every node's distance is
+//!    now exact up to rounding, and a node whose two best candidates lie
+//!    within `tie_tol` marks a (near-)tie;
 //! 3. if there is none, the same arcs backwards add each node's subtree sum
 //!    to the tree arc into it (the one whose candidate gave its distance),
 //!    then the up-search's tree arcs in reverse settling order.
@@ -152,30 +152,23 @@ impl Sweep {
 /// per-lane arithmetic runs in vector registers.
 pub(super) const LANES: usize = 8;
 
-/// Per node, per lane: distance, second-best candidate, subtree sum.
+/// Per node, per lane: distance, subtree sum.
 #[derive(Debug, Clone, Copy)]
 struct Slot {
     d: [f64; LANES],
-    second: [f64; LANES],
     flow: [f64; LANES],
 }
 
 const EMPTY: Slot = Slot {
     d: [f64::INFINITY; LANES],
-    second: [f64::INFINITY; LANES],
     flow: [0.0; LANES],
 };
 
-/// `min` and `max` for values that are never NaN, as single instructions
-/// (`f64::min` also orders NaN, which costs a compare and a blend).
+/// `min` as a single instruction (`f64::min` also orders NaN, which costs a
+/// compare and a blend): `b` if either is NaN.
 #[inline(always)]
 fn lo(a: f64, b: f64) -> f64 {
     if a < b { a } else { b }
-}
-
-#[inline(always)]
-fn hi(a: f64, b: f64) -> f64 {
-    if a > b { a } else { b }
 }
 
 /// One lane's up-search.
@@ -284,7 +277,6 @@ impl SweepScratch {
         for s in &mut self.slot {
             // Field by field: a `fill(EMPTY)` copied the 192 bytes with a call per node.
             s.d = [f64::INFINITY; LANES];
-            s.second = [f64::INFINITY; LANES];
             s.flow = [0.0; LANES];
         }
         for (l, &gi) in groups.iter().enumerate() {
@@ -298,20 +290,27 @@ impl SweepScratch {
             }
         }
         let slot: &mut [Slot] = &mut self.slot;
+        // Smallest gap between a candidate and its head's distance so far:
+        // if the best and another candidate of a node lie within `tol`,
+        // whichever comes second meets a distance between the two.
+        let mut gap = [f64::INFINITY; LANES];
         for a in &sw.down {
             // Down arcs run from lower to higher positions.
             let (before, from_head) = slot.split_at_mut(a.head as usize);
             let tail = &before[a.tail as usize];
             let h = &mut from_head[0];
             let c: [f64; LANES] = std::array::from_fn(|l| tail.d[l] + a.len);
-            h.second = std::array::from_fn(|l| lo(h.second[l], hi(c[l], h.d[l])));
+            // NaN (both infinite: unreached) keeps the gap.
+            gap = std::array::from_fn(|l| lo((c[l] - h.d[l]).abs(), gap[l]));
             h.d = std::array::from_fn(|l| lo(h.d[l], c[l]));
+        }
+        for l in 0..LANES {
+            near[l] |= gap[l] <= sw.tol;
         }
         let mut reached = [0usize; LANES];
         for (s, reach) in slot.iter_mut().zip(self.reach.iter_mut()) {
             let mut sum = 0.0;
             for l in 0..LANES {
-                near[l] |= s.second[l] - s.d[l] <= sw.tol;
                 let hit = s.d[l] < f64::INFINITY;
                 s.flow[l] = keep_if(hit, weight[l]);
                 sum += s.flow[l];
