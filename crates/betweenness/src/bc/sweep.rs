@@ -28,12 +28,11 @@
 //! On a street network with real (surveyed) lengths ties are rare, and the
 //! sweeps take about a third of the classic search's time per source.
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::{PairGraph, Scratch, Strategy, add_chains, keep_if, sum_over_chunks};
 use crate::fold::Folding;
+use crate::heap::RadixHeap;
 use crate::hierarchy::Hierarchy;
 
 /// An arc going down in rank, by sweep positions.
@@ -184,13 +183,13 @@ struct UpSearch {
 impl UpSearch {
     /// Dijkstra over the up arcs from position `r`; whether two candidate
     /// distances of a node came within `tol`.
-    fn run(&mut self, sw: &Sweep, r: u32, heap: &mut BinaryHeap<Reverse<(u64, u32)>>) -> bool {
+    fn run(&mut self, sw: &Sweep, r: u32, heap: &mut RadixHeap) -> bool {
         let mut near = false;
         heap.clear();
         self.dist[r as usize] = 0.0;
         self.touched.push(r);
-        heap.push(Reverse((0.0f64.to_bits(), r)));
-        while let Some(Reverse((key, p))) = heap.pop() {
+        heap.push(0.0f64.to_bits(), r);
+        while let Some((key, p)) = heap.pop() {
             let d = self.dist[p as usize];
             if key != d.to_bits() {
                 continue; // stale
@@ -208,7 +207,7 @@ impl UpSearch {
                     }
                     self.dist[w] = nd;
                     self.par[w] = (p, a.id);
-                    heap.push(Reverse((nd.to_bits(), a.head)));
+                    heap.push(nd.to_bits(), a.head);
                 }
             }
         }
@@ -229,7 +228,7 @@ impl UpSearch {
 pub(super) struct SweepScratch {
     slot: Vec<Slot>,
     up: Vec<UpSearch>,
-    heap: BinaryHeap<Reverse<(u64, u32)>>,
+    heap: RadixHeap,
     /// Sums per hierarchy arc over the chunk's swept sources.
     arc_acc: Vec<f64>,
     /// Per position: summed target weight of the swept sources that reach
@@ -250,7 +249,7 @@ impl SweepScratch {
                     settled: Vec::new(),
                 })
                 .collect(),
-            heap: BinaryHeap::new(),
+            heap: RadixHeap::new(),
             arc_acc: vec![0.0; sw.arcs()],
             reach: vec![0.0; n],
         }
