@@ -35,14 +35,13 @@ use crate::fold::Folding;
 use crate::heap::RadixHeap;
 use crate::hierarchy::Hierarchy;
 
-/// An arc going down in rank, by sweep positions.
+/// An arc going down in rank, by sweep positions (16 bytes: the passes
+/// stream these).
 #[derive(Debug, Clone, Copy)]
 struct DownArc {
     tail: u32,
     head: u32,
     len: f64,
-    /// Hierarchy arc id.
-    id: u32,
 }
 
 /// An arc going up in rank out of a node (CSR by tail position).
@@ -62,8 +61,10 @@ pub(super) struct Sweep {
     node_at: Vec<u32>,
     up_off: Vec<u32>,
     up: Vec<UpArc>,
-    /// Sorted by head position, then tail position.
+    /// Sorted by head position, then tail position; `down_id`: their
+    /// hierarchy arc ids.
     down: Vec<DownArc>,
+    down_id: Vec<u32>,
     /// Parts of shortcut `originals + i`.
     parts: Vec<(u32, u32)>,
     /// Hierarchy arcs `0..originals` are the forward arcs of the pair graph.
@@ -82,23 +83,26 @@ impl Sweep {
         for (v, &p) in pos.iter().enumerate() {
             node_at[p as usize] = v as u32;
         }
-        let mut down = Vec::new();
+        let mut down: Vec<(DownArc, u32)> = Vec::new();
         let mut up_off = vec![0u32; n + 1];
         for &id in &h.kept {
             let a = h.arcs[id as usize];
             let (tail, head) = (pos[a.tail as usize], pos[a.head as usize]);
             if tail < head {
-                down.push(DownArc {
-                    tail,
-                    head,
-                    len: a.len,
+                down.push((
+                    DownArc {
+                        tail,
+                        head,
+                        len: a.len,
+                    },
                     id,
-                });
+                ));
             } else {
                 up_off[tail as usize + 1] += 1;
             }
         }
-        down.sort_unstable_by_key(|a| (a.head, a.tail, a.id));
+        down.sort_unstable_by_key(|(a, id)| (a.head, a.tail, *id));
+        let (down, down_id) = down.into_iter().unzip();
         for p in 0..n {
             up_off[p + 1] += up_off[p];
         }
@@ -135,6 +139,7 @@ impl Sweep {
             up_off,
             up,
             down,
+            down_id,
             parts,
             originals,
             tol: g.tie_tol,
@@ -229,8 +234,11 @@ pub(super) struct SweepScratch {
     slot: Vec<Slot>,
     up: Vec<UpSearch>,
     heap: RadixHeap,
-    /// Sums per hierarchy arc over the chunk's swept sources.
+    /// Sums per hierarchy arc over the chunk's swept sources; the down arcs'
+    /// first by position in [`Sweep::down`] (the backward pass then writes
+    /// them in order, not scattered).
     arc_acc: Vec<f64>,
+    down_acc: Vec<f64>,
     /// Per position: summed target weight of the swept sources that reach
     /// it (it is an inner node of all their paths to it but its own).
     reach: Vec<f64>,
@@ -251,6 +259,7 @@ impl SweepScratch {
                 .collect(),
             heap: RadixHeap::new(),
             arc_acc: vec![0.0; sw.arcs()],
+            down_acc: vec![0.0; sw.down.len()],
             reach: vec![0.0; n],
         }
     }
@@ -344,8 +353,7 @@ impl SweepScratch {
                 }
             }
         }
-        let arc_acc: &mut [f64] = &mut self.arc_acc;
-        for a in sw.down.iter().rev() {
+        for (a, acc) in sw.down.iter().zip(self.down_acc.iter_mut()).rev() {
             let (before, from_head) = slot.split_at_mut(a.head as usize);
             let tail = &mut before[a.tail as usize];
             let head = &from_head[0];
@@ -356,8 +364,9 @@ impl SweepScratch {
             tail.flow = std::array::from_fn(|l| tail.flow[l] + f[l]);
             // Pairwise: independent adds (the sum is exact either way, integers).
             let sum = ((f[0] + f[1]) + (f[2] + f[3])) + ((f[4] + f[5]) + (f[6] + f[7]));
-            arc_acc[a.id as usize] += sum;
+            *acc += sum;
         }
+        let arc_acc: &mut [f64] = &mut self.arc_acc;
         for (l, &gi) in groups.iter().enumerate() {
             let up = &mut self.up[l];
             if done[l] {
@@ -386,6 +395,9 @@ impl SweepScratch {
     /// to its parts, created before it) and into the pair and node sums.
     fn flush(&mut self, sw: &Sweep, g: &PairGraph, pair_acc: &mut [f64], node_acc: &mut [f64]) {
         let acc = &mut self.arc_acc;
+        for (f, &id) in self.down_acc.iter_mut().zip(&sw.down_id) {
+            acc[id as usize] += std::mem::take(f);
+        }
         for i in (0..sw.parts.len()).rev() {
             let f = std::mem::take(&mut acc[sw.originals + i]);
             let (a, b) = sw.parts[i];
