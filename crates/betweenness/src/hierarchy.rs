@@ -15,6 +15,8 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
+use crate::heap::RadixHeap;
+
 /// One arc of the hierarchy.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct HArc {
@@ -90,26 +92,37 @@ struct Builder {
     tol: f64,
     arcs: Vec<HArc>,
     kept: Vec<u32>,
-    /// Live arcs between uncontracted nodes, by tail and by head.
-    out: Vec<Vec<u32>>,
-    inn: Vec<Vec<u32>>,
+    /// Live arcs between uncontracted nodes, by tail (`node` = head) and by
+    /// head (`node` = tail), with their lengths inline so that the witness
+    /// searches need not look them up.
+    out: Vec<Vec<Adj>>,
+    inn: Vec<Vec<Adj>>,
     done: Vec<bool>,
     /// Contracted neighbours of each node.
     deleted: Vec<u32>,
     search: Witness,
     /// Marks the heads of a contraction's out-arcs during its witness searches.
     target: Vec<bool>,
-    /// Reused lists: `(in-arc, out-arc)` candidates of a contraction.
-    ins: Vec<u32>,
-    outs: Vec<u32>,
-    found: Vec<(u32, u32)>,
+    /// Reused lists: a contraction's arcs and the `(in, out)` pairs that
+    /// need a shortcut.
+    ins: Vec<Adj>,
+    outs: Vec<Adj>,
+    found: Vec<(Adj, Adj)>,
+}
+
+/// An arc seen from one end: the other end, its id and length.
+#[derive(Debug, Clone, Copy)]
+struct Adj {
+    node: u32,
+    id: u32,
+    len: f64,
 }
 
 /// Buffers of the witness searches.
 struct Witness {
     dist: Vec<f64>,
     touched: Vec<u32>,
-    heap: BinaryHeap<Reverse<(u64, u32)>>,
+    heap: RadixHeap,
 }
 
 impl Witness {
@@ -119,8 +132,7 @@ impl Witness {
     #[allow(clippy::too_many_arguments)]
     fn run(
         &mut self,
-        arcs: &[HArc],
-        out: &[Vec<u32>],
+        out: &[Vec<Adj>],
         s: u32,
         avoid: u32,
         bound: f64,
@@ -135,9 +147,9 @@ impl Witness {
         self.heap.clear();
         self.dist[s as usize] = 0.0;
         self.touched.push(s);
-        self.heap.push(Reverse((0, s)));
+        self.heap.push(0, s);
         let mut settled = 0;
-        while let Some(Reverse((key, v))) = self.heap.pop() {
+        while let Some((key, v)) = self.heap.pop() {
             let d = f64::from_bits(key);
             if d > self.dist[v as usize] {
                 continue;
@@ -152,19 +164,18 @@ impl Witness {
                     break;
                 }
             }
-            for &a in &out[v as usize] {
-                let arc = arcs[a as usize];
-                if arc.head == avoid {
+            for a in &out[v as usize] {
+                if a.node == avoid {
                     continue;
                 }
-                let nd = d + arc.len;
-                let w = arc.head as usize;
+                let nd = d + a.len;
+                let w = a.node as usize;
                 if nd < self.dist[w] {
                     if self.dist[w] == f64::INFINITY {
-                        self.touched.push(arc.head);
+                        self.touched.push(a.node);
                     }
                     self.dist[w] = nd;
-                    self.heap.push(Reverse((nd.to_bits(), arc.head)));
+                    self.heap.push(nd.to_bits(), a.node);
                 }
             }
         }
@@ -184,10 +195,9 @@ impl Builder {
             search: Witness {
                 dist: vec![f64::INFINITY; n],
                 touched: Vec::new(),
-                heap: BinaryHeap::new(),
+                heap: RadixHeap::new(),
             },
             target: vec![false; n],
-
             ins: Vec::new(),
             outs: Vec::new(),
             found: Vec::new(),
@@ -202,8 +212,8 @@ impl Builder {
             len,
             parts,
         });
-        self.out[tail as usize].push(id);
-        self.inn[head as usize].push(id);
+        self.out[tail as usize].push(Adj { node: head, id, len });
+        self.inn[head as usize].push(Adj { node: tail, id, len });
     }
 
     /// Arc pairs `u -> x -> w` that need a shortcut, into `found`.
@@ -212,44 +222,35 @@ impl Builder {
         self.ins.clone_from(&self.inn[x as usize]);
         self.outs.clone_from(&self.out[x as usize]);
         for &a1 in &self.ins {
-            let u = self.arcs[a1 as usize].tail;
-            let l1 = self.arcs[a1 as usize].len;
+            let u = a1.node;
             let bound = self
                 .outs
                 .iter()
-                .map(|&a2| self.arcs[a2 as usize])
-                .filter(|a| a.head != u)
-                .map(|a| l1 + a.len)
+                .filter(|a| a.node != u)
+                .map(|a| a1.len + a.len)
                 .fold(f64::NEG_INFINITY, f64::max);
             if bound == f64::NEG_INFINITY {
                 continue;
             }
             let mut targets = 0;
-            for &a2 in &self.outs {
-                let w = self.arcs[a2 as usize].head as usize;
-                if w != u as usize && !self.target[w] {
+            for a2 in &self.outs {
+                let w = a2.node as usize;
+                if a2.node != u && !self.target[w] {
                     self.target[w] = true;
                     targets += 1;
                 }
             }
-            self.search.run(
-                &self.arcs,
-                &self.out,
-                u,
-                x,
-                bound + self.tol,
-                WITNESS_LIMIT,
-                &self.target,
-                targets,
-            );
-            for &a2 in &self.outs {
-                self.target[self.arcs[a2 as usize].head as usize] = false;
+            let limit = WITNESS_LIMIT;
+            let bound = bound + self.tol;
+            self.search
+                .run(&self.out, u, x, bound, limit, &self.target, targets);
+            for a2 in &self.outs {
+                self.target[a2.node as usize] = false;
             }
             for &a2 in &self.outs {
-                let arc = self.arcs[a2 as usize];
                 // No witness shorter by more than `tol` (unreached: infinite).
-                let witness = self.search.dist[arc.head as usize];
-                if arc.head != u && witness >= l1 + arc.len - self.tol {
+                let witness = self.search.dist[a2.node as usize];
+                if a2.node != u && witness >= a1.len + a2.len - self.tol {
                     self.found.push((a1, a2));
                 }
             }
@@ -260,16 +261,12 @@ impl Builder {
     /// (no witness searches: as good an order on street networks, at a
     /// fifth of the cost), plus contracted neighbours.
     fn priority(&self, x: u32) -> i64 {
+        let (ins, outs) = (&self.inn[x as usize], &self.out[x as usize]);
         let mut pairs = 0i64;
-        for &a1 in &self.inn[x as usize] {
-            let u = self.arcs[a1 as usize].tail;
-            pairs += self.out[x as usize]
-                .iter()
-                .filter(|&&a2| self.arcs[a2 as usize].head != u)
-                .count() as i64;
+        for a1 in ins {
+            pairs += outs.iter().filter(|a2| a2.node != a1.node).count() as i64;
         }
-        let arcs = self.inn[x as usize].len() + self.out[x as usize].len();
-        pairs - arcs as i64 + i64::from(self.deleted[x as usize])
+        pairs - (ins.len() + outs.len()) as i64 + i64::from(self.deleted[x as usize])
     }
 
     /// Contracts `x`: adds its shortcuts, keeps its arcs as hierarchy arcs
@@ -278,40 +275,36 @@ impl Builder {
         self.shortcuts(x);
         let found = std::mem::take(&mut self.found);
         for &(a1, a2) in &found {
-            let (u, w) = (self.arcs[a1 as usize].tail, self.arcs[a2 as usize].head);
-            let len = self.arcs[a1 as usize].len + self.arcs[a2 as usize].len;
+            let (u, w) = (a1.node, a2.node);
+            let len = a1.len + a2.len;
             // An existing arc u -> w longer than the shortcut can never be
             // on a shortest path again: drop it.
             let tol = self.tol;
-            let arcs = &self.arcs;
             let mut dropped = Vec::new();
-            self.out[u as usize].retain(|&a| {
-                let arc = arcs[a as usize];
-                let dominated = arc.head == w && arc.len > len + tol;
+            self.out[u as usize].retain(|a| {
+                let dominated = a.node == w && a.len > len + tol;
                 if dominated {
-                    dropped.push(a);
+                    dropped.push(a.id);
                 }
                 !dominated
             });
-            for a in dropped {
-                self.inn[w as usize].retain(|&b| b != a);
+            for id in dropped {
+                self.inn[w as usize].retain(|b| b.id != id);
             }
-            self.add_arc(u, w, len, Some((a1, a2)));
+            self.add_arc(u, w, len, Some((a1.id, a2.id)));
         }
         self.found = found;
         self.done[x as usize] = true;
         let mut neighbours = Vec::new();
         for a in std::mem::take(&mut self.out[x as usize]) {
-            let w = self.arcs[a as usize].head;
-            self.inn[w as usize].retain(|&b| b != a);
-            self.kept.push(a);
-            neighbours.push(w);
+            self.inn[a.node as usize].retain(|b| b.id != a.id);
+            self.kept.push(a.id);
+            neighbours.push(a.node);
         }
         for a in std::mem::take(&mut self.inn[x as usize]) {
-            let u = self.arcs[a as usize].tail;
-            self.out[u as usize].retain(|&b| b != a);
-            self.kept.push(a);
-            neighbours.push(u);
+            self.out[a.node as usize].retain(|b| b.id != a.id);
+            self.kept.push(a.id);
+            neighbours.push(a.node);
         }
         neighbours.sort_unstable();
         neighbours.dedup();
