@@ -70,8 +70,8 @@
 //! shortest paths have no (near-)tie has a shortest-path *tree*, path counts
 //! 1 and integer dependencies, so the search and accumulation can run as two
 //! flat passes over a contraction hierarchy (PHAST) instead, eight sources
-//! at a time in vector lanes: 2.3-3.2x less time on 5 km boxes of Milan
-//! than the searches below, and bitwise the same values. Sources with a tie
+//! at a time in vector lanes: 3-4.3x less time on 5 km boxes of Milan than
+//! the searches below, and bitwise the same values. Sources with a tie
 //! get the classic search described next; if ties are the rule (probed on a
 //! few sources first) no hierarchy is built.
 //!

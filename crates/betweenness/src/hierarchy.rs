@@ -212,8 +212,16 @@ impl Builder {
             len,
             parts,
         });
-        self.out[tail as usize].push(Adj { node: head, id, len });
-        self.inn[head as usize].push(Adj { node: tail, id, len });
+        self.out[tail as usize].push(Adj {
+            node: head,
+            id,
+            len,
+        });
+        self.inn[head as usize].push(Adj {
+            node: tail,
+            id,
+            len,
+        });
     }
 
     /// Arc pairs `u -> x -> w` that need a shortcut, into `found`.

@@ -26,9 +26,9 @@
 //! `tests/reference_crosscheck.rs` (including a real 1.2 km box of Milan)
 //! and on real 5 km boxes of Milan. On the 60 x 60 test grid (3,600 nodes,
 //! 7,807 edges, the size of a Milan test box) exact edge and node
-//! betweenness takes 0.03 s on 2 cores, 19-23x less than networkit; on real
-//! 5 km boxes of Milan (3,200-4,800 nodes) 0.05-0.11 s, 20-26x less than
-//! networkit and some 4,000x less than NetworkX. Run
+//! betweenness takes 0.03 s on 2 cores, 24-26x less than networkit; on real
+//! 5 km boxes of Milan (3,200-4,800 nodes) 0.04-0.08 s, 23-31x less than
+//! networkit and some 5,000x less than NetworkX. Run
 //! `cargo run -p shyway-betweenness --release --example bench_vs_reference`
 //! to reproduce; `tests/reference/bc/README.md` has the full table.
 //!

@@ -25,8 +25,9 @@
 //! classic search instead ([`Scratch::run_group`]), as do all remaining
 //! sources of a chunk where ties turn out to be common.
 //!
-//! On a street network with real (surveyed) lengths ties are rare, and the
-//! sweeps take about a third of the classic search's time per source.
+//! On a street network with real (surveyed) lengths ties are rare (none on
+//! the Milan boxes), and the sweeps, hierarchy included, take a quarter to a
+//! third of the classic search's time.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
