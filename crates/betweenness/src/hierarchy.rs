@@ -1,11 +1,12 @@
 //! A contraction hierarchy that keeps every near-shortest path.
 //!
 //! Nodes are contracted one by one, least important first (edge difference
-//! plus contracted neighbours, updated lazily; Geisberger et al. 2008). Contracting `x` adds a
-//! shortcut `u -> w` for each arc pair `u -> x -> w` unless a witness search
-//! from `u` that avoids `x` finds a path *shorter by more than `tol`*: unlike
-//! a plain hierarchy, a witness of (nearly) equal length does not suppress
-//! the shortcut, and parallel arcs of nearly equal length are both kept. So
+//! plus contracted neighbours, updated lazily; Geisberger et al. 2008).
+//! Contracting `x` adds a shortcut `u -> w` for each arc pair `u -> x -> w`
+//! unless a witness search from `u` that avoids `x` finds a path *shorter by
+//! more than `tol`*: unlike a plain hierarchy, a witness of (nearly) equal
+//! length does not suppress the shortcut, and parallel arcs of nearly equal
+//! length are both kept. So
 //! every path within `tol` of shortest is represented by exactly one
 //! up-then-down path of the hierarchy (each arc stands for one path), which
 //! is what lets [`crate::bc`] detect ties instead of hiding them.
