@@ -566,6 +566,35 @@ mod tests {
     }
 
     #[test]
+    fn every_source_of_a_real_milan_box_is_swept() {
+        // The 1.2 km box of central Milan of the reference cross-checks
+        // (OSMnx lengths): no ties, so a change that made the tie check
+        // over-eager (and everything slow again) fails here.
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../tests/reference/bc/milan_duomo_1200m.json"
+        );
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let n = json["n"].as_u64().unwrap() as usize;
+        let edges: Vec<(u32, u32, f64)> = json["edges"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| {
+                let t = |i: usize| e[i].as_u64().unwrap() as u32;
+                (t(0), t(1), e[2].as_f64().unwrap())
+            })
+            .collect();
+        let g = Csr::from_edges(n, &edges).unwrap();
+        let (swept, stats) = betweenness_and_stats(&g, Force::Auto);
+        let stats = stats.unwrap();
+        assert!(!stats.skipped && stats.tied == 0, "{stats:?}");
+        assert_eq!(stats.swept, stats.groups);
+        assert_eq!(swept, betweenness_and_stats(&g, Force::Classic).0);
+    }
+
+    #[test]
     fn common_ties_skip_the_sweeps() {
         let params = GridParams {
             quantum_m: Some(50.0),
