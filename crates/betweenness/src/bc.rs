@@ -91,6 +91,11 @@ use crate::rng::SplitMix64;
 
 mod sweep;
 
+// Graph JSON reading for the unit tests, shared with the cross-check tests.
+#[cfg(test)]
+#[path = "../tests/common/mod.rs"]
+mod test_common;
+
 /// Edge and node betweenness from one pass of Brandes' algorithm.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Betweenness {
@@ -840,9 +845,7 @@ impl Scratch {
         pair_acc: &mut [f64],
         node_acc: &mut [f64],
     ) {
-        let range = fold.range(gi);
-        let base = range.start;
-        let members = &fold.members[range];
+        let (base, members) = fold.group(gi);
         let r = members[0];
         for (k, &x) in members.iter().enumerate().skip(1) {
             self.st[x as usize].delta = -f64::from(fold.sub[base + k]);
@@ -1283,9 +1286,7 @@ fn add_chains(
     pair_acc: &mut [f64],
     node_acc: &mut [f64],
 ) {
-    let range = fold.range(gi);
-    let base = range.start;
-    let members = &fold.members[range];
+    let (base, members) = fold.group(gi);
     let r = members[0];
     let reached_count = reached_count as f64;
     // q[k]: number of targets of member k; sum[k]: sum over k's

@@ -141,6 +141,13 @@ impl Folding {
     pub fn range(&self, i: usize) -> std::ops::Range<usize> {
         self.off[i] as usize..self.off[i + 1] as usize
     }
+
+    /// Group `i`: the position of its root (member `k`'s per-member data is
+    /// at `base + k`) and its members, root first.
+    pub fn group(&self, i: usize) -> (usize, &[u32]) {
+        let range = self.range(i);
+        (range.start, &self.members[range])
+    }
 }
 
 #[cfg(test)]

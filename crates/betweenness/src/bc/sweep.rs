@@ -289,7 +289,7 @@ impl SweepScratch {
             s.flow = [0.0; LANES];
         }
         for (l, &gi) in groups.iter().enumerate() {
-            let members = &fold.members[fold.range(gi)];
+            let (_, members) = fold.group(gi);
             root[l] = sw.pos[members[0] as usize];
             weight[l] = members.len() as f64;
             let up = &mut self.up[l];
@@ -345,9 +345,8 @@ impl SweepScratch {
             self.reach[root[l] as usize] -= weight[l];
             // Target weights as in `Scratch::run_group`: members below a node
             // in the fold tree reach it over their chains, not over the root.
-            let range = fold.range(gi);
-            let base = range.start;
-            for (k, &x) in fold.members[range].iter().enumerate().skip(1) {
+            let (base, members) = fold.group(gi);
+            for (k, &x) in members.iter().enumerate().skip(1) {
                 let s = &mut slot[sw.pos[x as usize] as usize];
                 if s.d[l] < f64::INFINITY {
                     s.flow[l] -= f64::from(fold.sub[base + k]);
@@ -513,6 +512,7 @@ pub(super) fn raw_sums_swept(
 
 #[cfg(test)]
 mod tests {
+    use super::super::test_common as common;
     use super::super::{Force, betweenness_and_stats};
     use crate::Csr;
     use crate::testgraph::{GridParams, street_grid};
@@ -526,17 +526,21 @@ mod tests {
         }
     }
 
+    /// Every source of `g` is swept, and the values are the classic
+    /// search's to the bit (tie-free sources give integer sums).
+    fn assert_all_swept_exactly(g: &Csr) {
+        let (swept, stats) = betweenness_and_stats(g, Force::Auto);
+        let stats = stats.unwrap();
+        assert!(!stats.skipped && stats.tied == 0, "{stats:?}");
+        assert_eq!(stats.swept, stats.groups);
+        assert_eq!(swept, betweenness_and_stats(g, Force::Classic).0);
+    }
+
     #[test]
     fn sweeps_give_the_classic_values_exactly() {
         for seed in 0..4 {
             let tg = street_grid(&GridParams::sized(25, 25), seed);
-            let g = Csr::from_edges(tg.n, &tg.edges).unwrap();
-            let (swept, stats) = betweenness_and_stats(&g, Force::Auto);
-            let stats = stats.unwrap();
-            assert!(!stats.skipped && stats.tied == 0, "{stats:?}");
-            assert_eq!(stats.swept, stats.groups);
-            // Tie-free sources give integer sums, so even the bits agree.
-            assert_eq!(swept, betweenness_and_stats(&g, Force::Classic).0);
+            assert_all_swept_exactly(&Csr::from_edges(tg.n, &tg.edges).unwrap());
         }
     }
 
@@ -570,28 +574,9 @@ mod tests {
         // The 1.2 km box of central Milan of the reference cross-checks
         // (OSMnx lengths): no ties, so a change that made the tie check
         // over-eager (and everything slow again) fails here.
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../tests/reference/bc/milan_duomo_1200m.json"
-        );
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-        let n = json["n"].as_u64().unwrap() as usize;
-        let edges: Vec<(u32, u32, f64)> = json["edges"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|e| {
-                let t = |i: usize| e[i].as_u64().unwrap() as u32;
-                (t(0), t(1), e[2].as_f64().unwrap())
-            })
-            .collect();
-        let g = Csr::from_edges(n, &edges).unwrap();
-        let (swept, stats) = betweenness_and_stats(&g, Force::Auto);
-        let stats = stats.unwrap();
-        assert!(!stats.skipped && stats.tied == 0, "{stats:?}");
-        assert_eq!(stats.swept, stats.groups);
-        assert_eq!(swept, betweenness_and_stats(&g, Force::Classic).0);
+        let path = common::repo_root().join("tests/reference/bc/milan_duomo_1200m.json");
+        let (n, edges) = common::read_graph(&path);
+        assert_all_swept_exactly(&Csr::from_edges(n, &edges).unwrap());
     }
 
     #[test]
