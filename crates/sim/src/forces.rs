@@ -152,6 +152,8 @@ pub mod paper {
     }
 
     /// Moussaid 2009 social force on i from j (factor 1), angle wrapped to (-pi, pi].
+    /// Zero when the two coincide exactly with equal velocities (the simulation pushes such a
+    /// pair apart instead, see the crate docs, "Degenerate input").
     pub fn social(p_i: V2, v_i: V2, p_j: V2, v_j: V2) -> V2 {
         super::social_core(p_i, v_i, p_j, v_j, true)
     }
@@ -203,6 +205,7 @@ pub const SKIP_EXACT: f64 = 40.0;
 pub const SKIP_GRID: f64 = 13.8;
 
 /// Moussaid 2009 interaction in pysocialforce's arithmetic; `wrap` selects the wrapped angle.
+/// Exactly coincident agents with equal velocities get no force (see [`social_core_skip`]).
 #[inline]
 pub(crate) fn social_core(
     p_i: crate::geom::V2,
@@ -211,10 +214,19 @@ pub(crate) fn social_core(
     v_j: crate::geom::V2,
     wrap: bool,
 ) -> crate::geom::V2 {
-    social_core_skip(p_i, v_i, p_j, v_j, wrap, SKIP_EXACT)
+    social_core_skip(p_i, v_i, p_j, v_j, wrap, SKIP_EXACT, [0.0, 0.0])
 }
 
-/// [`social_core`] with a chosen skip exponent.
+/// [`social_core`] with a chosen skip exponent, and `tie`, the force returned when the two
+/// agents coincide exactly *and* move with the same velocity.
+///
+/// Coincident agents (`p_i == p_j`): the direction `e` from j to i is the zero vector (as
+/// pysocialforce's `normalize` makes it). With different velocities the interaction vector
+/// `lambda (v_j - v_i) + e` still has a direction and the force is the package's (finite). With
+/// equal velocities too it is the zero vector, `B = 0` and the package's `exp(-d/B)` is `0/0 =
+/// NaN`; `tie` replaces that. The simulation passes a unit vector (see `Simulation`), which is
+/// the limit of this force as j approaches i along `-tie` with equal velocities (`B = gamma`,
+/// `theta = 0`: the force is `e = tie`).
 #[inline]
 pub(crate) fn social_core_skip(
     p_i: crate::geom::V2,
@@ -223,6 +235,7 @@ pub(crate) fn social_core_skip(
     v_j: crate::geom::V2,
     wrap: bool,
     skip: f64,
+    tie: crate::geom::V2,
 ) -> crate::geom::V2 {
     use crate::geom::normalize;
     use pysf::{GAMMA, LAMBDA, N, N_PRIME};
@@ -233,6 +246,10 @@ pub(crate) fn social_core_skip(
     let (it, il) = normalize(iv);
     let b = GAMMA * il;
     let q = dl / b;
+    if q.is_nan() {
+        // 0 / 0: coincident with equal velocities (positions and velocities are finite)
+        return tie;
+    }
     if q > skip {
         return [0.0, 0.0];
     }
@@ -332,7 +349,8 @@ pub mod pysf {
         [f[0] / RELAXATION_TIME, f[1] / RELAXATION_TIME]
     }
 
-    /// SocialForce contribution of j on i (factor 1), angle not wrapped.
+    /// SocialForce contribution of j on i (factor 1), angle not wrapped. Where pysocialforce
+    /// gives NaN (i and j coincide exactly with equal velocities) this gives zero.
     pub fn social(p_i: V2, v_i: V2, p_j: V2, v_j: V2) -> V2 {
         super::social_core(p_i, v_i, p_j, v_j, false)
     }

@@ -385,6 +385,23 @@ impl Simulation {
         (force, buf)
     }
 
+    /// The direction in which agent `i` is pushed away from agent `j` when both stand on exactly
+    /// the same point with the same velocity (where the social force would be `0/0`, see
+    /// [`crate::forces`]): the unit vector from j's current target to i's, so that two agents
+    /// heading apart are pushed apart the way they want to go; when the targets coincide as well,
+    /// `-x` for the lower index and `+x` for the higher one. Antisymmetric, so the pair is
+    /// pushed apart, and independent of the neighbour search order.
+    fn tie_direction(&self, i: usize, j: usize) -> V2 {
+        let (u, d) = normalize(sub(self.goal[i], self.goal[j]));
+        if d > 0.0 {
+            u
+        } else if i < j {
+            [-1.0, 0.0]
+        } else {
+            [1.0, 0.0]
+        }
+    }
+
     /// Forces from neighbours and environment on agent `i` (without group forces), plus the
     /// nearest-neighbour data for the metrics.
     fn agent_pass(&self, i: usize, grid: Option<&Grid>, nbs: &[Nb]) -> PassOut {
@@ -431,15 +448,20 @@ impl Simulation {
             if frozen {
                 return;
             }
+            let tie = if d2 == 0.0 {
+                self.tie_direction(i, ju)
+            } else {
+                [0.0; 2]
+            };
             if paper_model {
-                let s = social_core_skip(p_i, v_i, p_j, nb.v, true, skip);
+                let s = social_core_skip(p_i, v_i, p_j, nb.v, true, skip, tie);
                 soc[0] += s[0];
                 soc[1] += s[1];
                 let r = paper::ped_repulsion(d, nb.speed, nb.e, e_i);
                 rep[0] += r[0];
                 rep[1] += r[1];
             } else {
-                let s = social_core_skip(p_i, v_i, p_j, nb.v, false, skip);
+                let s = social_core_skip(p_i, v_i, p_j, nb.v, false, skip, tie);
                 soc[0] += s[0];
                 soc[1] += s[1];
             }
