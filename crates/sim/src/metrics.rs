@@ -51,7 +51,8 @@ pub struct SectionMetrics {
     pub first_pass_s: Option<f64>,
     /// Last crossing time, s.
     pub last_pass_s: Option<f64>,
-    /// `(crossings - 1) / (last - first)`, agents/s (`None` for fewer than two crossings).
+    /// `(crossings - 1) / (last - first)`, agents/s (`None` for fewer than two crossings, or
+    /// when they are so close in time that the rate is not a finite number).
     pub flow_agents_per_s: Option<f64>,
     /// The same per metre of section width, agents/(m s).
     pub specific_flow_per_m_s: Option<f64>,
@@ -186,7 +187,9 @@ impl SpacingAcc {
                         val = if b == FINE_BINS {
                             self.max
                         } else {
-                            ((b as f64 + 0.5) * FINE_BIN).clamp(self.min, self.max)
+                            // max/min rather than clamp: never panics, even if a NaN
+                            // step length (which the simulation does not produce) slipped in
+                            ((b as f64 + 0.5) * FINE_BIN).max(self.min).min(self.max)
                         };
                         break;
                     }

@@ -781,9 +781,12 @@ impl Simulation {
             let mut passes: Vec<f64> = self.acc.pass_time.iter().flatten().copied().collect();
             passes.sort_by(f64::total_cmp);
             let width = norm(sub([sec.line[2], sec.line[3]], [sec.line[0], sec.line[1]]));
+            // `None` also when the crossings are so close in time that the rate overflows
             let flow = if passes.len() >= 2 {
                 let span = passes[passes.len() - 1] - passes[0];
-                (span > 0.0).then(|| (passes.len() - 1) as f64 / span)
+                (span > 0.0)
+                    .then(|| (passes.len() - 1) as f64 / span)
+                    .filter(|f| f.is_finite())
             } else {
                 None
             };
@@ -794,7 +797,7 @@ impl Simulation {
                 first_pass_s: passes.first().copied(),
                 last_pass_s: passes.last().copied(),
                 flow_agents_per_s: flow,
-                specific_flow_per_m_s: flow.map(|f| f / width),
+                specific_flow_per_m_s: flow.map(|f| f / width).filter(|f| f.is_finite()),
                 mean_flow_agents_per_s: if sim_time > 0.0 {
                     passes.len() as f64 / sim_time
                 } else {
