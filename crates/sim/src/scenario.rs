@@ -292,6 +292,10 @@ fn range(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
 /// Largest coordinate magnitude accepted, m.
 pub const MAX_COORD_M: f64 = 1.0e6;
 
+/// Shortest section line and smallest non-zero section depth accepted, m (1 mm): keeps flow per
+/// metre and density per square metre finite.
+pub const MIN_SECTION_M: f64 = 1.0e-3;
+
 /// Most obstacle sample points of the `pysocialforce` model (10 per metre of wall), i.e.
 /// 100 km of wall.
 pub const MAX_OBSTACLE_POINTS: usize = 1_000_000;
@@ -385,6 +389,12 @@ impl Scenario {
             }
             for (w, p) in a.waypoints.iter().enumerate() {
                 finite(|| format!("agents[{i}].waypoints[{w}]"), p)?;
+                if p.iter().any(|c| c.abs() > MAX_COORD_M) {
+                    return Err(SimError::OutOfRange {
+                        field: format!("agents[{i}].waypoints[{w}]"),
+                        reason: format!("coordinates must be within +-{MAX_COORD_M} m"),
+                    });
+                }
             }
             for (f, v) in [("position", a.position), ("goal", a.goal)] {
                 if v.iter().any(|c| c.abs() > MAX_COORD_M) {
@@ -477,11 +487,29 @@ impl Scenario {
         }
         if let Some(s) = &self.section {
             finite(|| "section.line".into(), &s.line)?;
-            range("section.depth_m", s.depth_m, 0.0, 1.0e4)?;
-            if s.line[0] == s.line[2] && s.line[1] == s.line[3] {
+            if s.line.iter().any(|c| c.abs() > MAX_COORD_M) {
                 return Err(SimError::OutOfRange {
                     field: "section.line".into(),
-                    reason: "has zero length".into(),
+                    reason: format!("coordinates must be within +-{MAX_COORD_M} m"),
+                });
+            }
+            range("section.depth_m", s.depth_m, 0.0, 1.0e4)?;
+            if s.depth_m > 0.0 && s.depth_m < MIN_SECTION_M {
+                return Err(SimError::OutOfRange {
+                    field: "section.depth_m".into(),
+                    reason: format!("must be 0 or at least {MIN_SECTION_M} m, got {}", s.depth_m),
+                });
+            }
+            let (dx, dy) = (s.line[2] - s.line[0], s.line[3] - s.line[1]);
+            let len = (dx * dx + dy * dy).sqrt();
+            if len < MIN_SECTION_M {
+                return Err(SimError::OutOfRange {
+                    field: "section.line".into(),
+                    reason: if len == 0.0 {
+                        "has zero length".into()
+                    } else {
+                        format!("is {len} m long, shorter than {MIN_SECTION_M} m")
+                    },
                 });
             }
         }
