@@ -139,9 +139,16 @@ pub mod paper {
         scale(n, (-d / OBST_SIGMA).exp())
     }
 
-    /// Wrap an angle to (-pi, pi].
+    /// Wrap an angle to (-pi, pi]. NaN and infinities give NaN; angles beyond +-1000 rad are
+    /// first reduced with `rem_euclid` (so the loop below always ends).
     pub fn wrap_angle(mut a: f64) -> f64 {
         use std::f64::consts::PI;
+        if !a.is_finite() {
+            return f64::NAN;
+        }
+        if a.abs() > 1000.0 {
+            a = a.rem_euclid(2.0 * PI);
+        }
         while a > PI {
             a -= 2.0 * PI;
         }

@@ -126,10 +126,13 @@ fn fmt_tick(v: f64, step: f64) -> String {
     }
 }
 
+/// Largest picture side, pixels (a 8192 x 8192 picture is 256 MiB of pixels).
+pub const MAX_SIDE: u32 = 8192;
+
 /// Render the trajectories of `out` as a PNG of `width` x `height` pixels (each at least 200 x
-/// 150; smaller values are raised).
+/// 150, at most [`MAX_SIDE`]; values outside are raised or lowered).
 pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
-    let (w, h) = (width.max(200), height.max(150));
+    let (w, h) = (width.clamp(200, MAX_SIDE), height.clamp(150, MAX_SIDE));
     let mut pm = Pixmap::new(w, h).expect("non-zero size");
     pm.fill(Color::WHITE);
     let scale_txt = if w >= 600 { 2.0 } else { 1.0 };
