@@ -88,6 +88,7 @@ use crate::csr::Csr;
 use crate::fold::Folding;
 use crate::heap::RadixHeap;
 use crate::rng::SplitMix64;
+use shyway_cancel::{Cancel, Cancelled};
 
 mod sweep;
 
@@ -1326,11 +1327,17 @@ fn add_chains(
 
 /// Raw (unscaled) pair and node sums over `sources` (external ids); node
 /// sums are returned by external id.
-fn raw_sums(g: &PairGraph, sources: &[u32], strategy: Strategy) -> (Vec<f64>, Vec<f64>) {
+fn raw_sums(
+    g: &PairGraph,
+    sources: &[u32],
+    strategy: Strategy,
+    cancel: &Cancel,
+) -> Result<(Vec<f64>, Vec<f64>), Cancelled> {
     sum_over(
         g,
         strategy,
         sources.len(),
+        cancel,
         |scratch, i, pair_acc, node_acc| {
             let s = g.to_int[sources[i] as usize];
             scratch.run(g, strategy, s, pair_acc, node_acc);
@@ -1340,11 +1347,17 @@ fn raw_sums(g: &PairGraph, sources: &[u32], strategy: Strategy) -> (Vec<f64>, Ve
 
 /// [`raw_sums`] over all sources, one search per fold group (positive
 /// lengths only).
-fn raw_sums_folded(g: &PairGraph, fold: &Folding, strategy: Strategy) -> (Vec<f64>, Vec<f64>) {
+fn raw_sums_folded(
+    g: &PairGraph,
+    fold: &Folding,
+    strategy: Strategy,
+    cancel: &Cancel,
+) -> Result<(Vec<f64>, Vec<f64>), Cancelled> {
     sum_over(
         g,
         strategy,
         fold.groups(),
+        cancel,
         |scratch, i, pair_acc, node_acc| {
             scratch.run_group(g, strategy, fold, i, pair_acc, node_acc);
         },
@@ -1357,14 +1370,19 @@ fn sum_over(
     g: &PairGraph,
     strategy: Strategy,
     items: usize,
+    cancel: &Cancel,
     work: impl Fn(&mut Scratch, usize, &mut [f64], &mut [f64]) + Sync,
-) -> (Vec<f64>, Vec<f64>) {
+) -> Result<(Vec<f64>, Vec<f64>), Cancelled> {
     sum_over_chunks(
         g,
         items,
+        cancel,
         || Scratch::new(g.n, g.fwd.len(), strategy),
         |scratch, range, pair_acc, node_acc| {
             for i in range {
+                if cancel.is_cancelled() {
+                    return;
+                }
                 work(scratch, i, pair_acc, node_acc);
             }
         },
@@ -1375,16 +1393,20 @@ fn sum_over(
 /// chunks of `0..items` in parallel, `scratch` from `new_scratch` per
 /// thread, and sums the chunks' accumulators in order (so the result does
 /// not depend on the number of threads). Node sums come back by external id.
+///
+/// `work` should return early once `cancel` is cancelled; the partial sums are then
+/// thrown away and the result is `Err(Cancelled)`.
 fn sum_over_chunks<S>(
     g: &PairGraph,
     items: usize,
+    cancel: &Cancel,
     new_scratch: impl Fn() -> S + Sync + Send,
     work: impl Fn(&mut S, std::ops::Range<usize>, &mut [f64], &mut [f64]) + Sync + Send,
-) -> (Vec<f64>, Vec<f64>) {
+) -> Result<(Vec<f64>, Vec<f64>), Cancelled> {
     let pairs = g.rev.len();
     let n = g.n;
     if items == 0 {
-        return (vec![0.0; pairs], vec![0.0; n]);
+        return Ok((vec![0.0; pairs], vec![0.0; n]));
     }
     let chunk = items.div_ceil(CHUNKS);
     let chunks: Vec<std::ops::Range<usize>> = (0..items)
@@ -1394,12 +1416,17 @@ fn sum_over_chunks<S>(
     let parts: Vec<(Vec<f64>, Vec<f64>)> = chunks
         .into_par_iter()
         .map_init(&new_scratch, |scratch, range| {
+            if cancel.is_cancelled() {
+                return (Vec::new(), Vec::new());
+            }
             let mut pair_acc = vec![0.0; pairs];
             let mut node_acc = vec![0.0; n];
             work(scratch, range, &mut pair_acc, &mut node_acc);
             (pair_acc, node_acc)
         })
         .collect();
+    // Cancellation latches, so a chunk that stopped early is seen here.
+    cancel.check()?;
     let mut parts = parts.into_iter();
     let (mut pair_sum, mut node_sum) = parts.next().unwrap_or_default();
     for (p, q) in parts {
@@ -1408,7 +1435,7 @@ fn sum_over_chunks<S>(
     }
     // Node sums back to external ids.
     let node_sum = g.to_int.iter().map(|&i| node_sum[i as usize]).collect();
-    (pair_sum, node_sum)
+    Ok((pair_sum, node_sum))
 }
 
 /// Scales raw sums like NetworkX's `_rescale` and splits pair values over
@@ -1500,6 +1527,18 @@ pub(crate) fn betweenness_and_stats(
     g: &Csr,
     force: Force,
 ) -> (Betweenness, Option<sweep::SweepStats>) {
+    match betweenness_and_stats_until(g, force, &Cancel::never()) {
+        Ok(r) => r,
+        Err(Cancelled) => unreachable!("a token that is never cancelled"),
+    }
+}
+
+/// [`betweenness_and_stats`], stopping with `Err(Cancelled)` soon after `cancel` is.
+pub(crate) fn betweenness_and_stats_until(
+    g: &Csr,
+    force: Force,
+    cancel: &Cancel,
+) -> Result<(Betweenness, Option<sweep::SweepStats>), Cancelled> {
     let pg = PairGraph::new(g);
     let sources = all_sources(pg.n);
     let strategy = match force {
@@ -1520,15 +1559,15 @@ pub(crate) fn betweenness_and_stats(
     };
     let mut stats = None;
     let raw = if strategy == Strategy::Exact || force == Force::Unfolded {
-        raw_sums(&pg, &sources, strategy)
+        raw_sums(&pg, &sources, strategy, cancel)?
     } else if force == Force::Auto {
-        let (raw, s) = sweep::raw_sums_swept(&pg, &pg.folding(), strategy);
+        let (raw, s) = sweep::raw_sums_swept(&pg, &pg.folding(), strategy, cancel)?;
         stats = Some(s);
         raw
     } else {
-        raw_sums_folded(&pg, &pg.folding(), strategy)
+        raw_sums_folded(&pg, &pg.folding(), strategy, cancel)?
     };
-    (finish(&pg, raw, None), stats)
+    Ok((finish(&pg, raw, None), stats))
 }
 
 /// [`betweenness`] without the hierarchy sweeps: every fold group gets a
@@ -1578,6 +1617,22 @@ pub fn edge_betweenness(g: &Csr) -> Vec<f64> {
     betweenness(g).edges
 }
 
+/// [`edge_betweenness`] that stops soon after `cancel` is cancelled (it is checked
+/// between sources), with `Err(Cancelled)` and nothing computed.
+///
+/// ```
+/// use shyway_betweenness::{Cancel, Csr, edge_betweenness_until, testgraph::{street_grid, GridParams}};
+/// let t = street_grid(&GridParams::sized(20, 20), 1);
+/// let g = Csr::from_edges(t.n, &t.edges).unwrap();
+/// let cancel = Cancel::new();
+/// assert!(edge_betweenness_until(&g, &cancel).is_ok());
+/// cancel.cancel();
+/// assert!(edge_betweenness_until(&g, &cancel).is_err());
+/// ```
+pub fn edge_betweenness_until(g: &Csr, cancel: &Cancel) -> Result<Vec<f64>, Cancelled> {
+    Ok(betweenness_and_stats_until(g, Force::Auto, cancel)?.0.edges)
+}
+
 /// Exact normalised node betweenness (endpoints excluded), indexed by node
 /// id; NetworkX's `nx.betweenness_centrality(G, weight="length",
 /// normalized=True)`.
@@ -1598,6 +1653,21 @@ pub fn node_betweenness(g: &Csr) -> Vec<f64> {
 /// # Panics
 /// If a source is not a node id.
 pub fn betweenness_from_sources(g: &Csr, sources: &[u32]) -> Betweenness {
+    match betweenness_from_sources_until(g, sources, &Cancel::never()) {
+        Ok(b) => b,
+        Err(Cancelled) => unreachable!("a token that is never cancelled"),
+    }
+}
+
+/// [`betweenness_from_sources`] that stops soon after `cancel` is cancelled.
+///
+/// # Panics
+/// If a source is not a node id.
+pub fn betweenness_from_sources_until(
+    g: &Csr,
+    sources: &[u32],
+    cancel: &Cancel,
+) -> Result<Betweenness, Cancelled> {
     let pg = PairGraph::new(g);
     for &s in sources {
         assert!(
@@ -1607,13 +1677,13 @@ pub fn betweenness_from_sources(g: &Csr, sources: &[u32]) -> Betweenness {
         );
     }
     if sources.is_empty() {
-        return Betweenness {
+        return Ok(Betweenness {
             edges: vec![0.0; g.edge_count()],
             nodes: vec![0.0; pg.n],
-        };
+        });
     }
-    let raw = raw_sums(&pg, sources, pg.strategy());
-    finish(&pg, raw, Some(sources))
+    let raw = raw_sums(&pg, sources, pg.strategy(), cancel)?;
+    Ok(finish(&pg, raw, Some(sources)))
 }
 
 /// `k` distinct nodes of `0..n`, uniformly at random and deterministic in
@@ -1654,6 +1724,17 @@ pub fn sample_sources(n: usize, k: usize, seed: u64) -> Vec<u32> {
 pub fn edge_betweenness_sampled(g: &Csr, k: usize, seed: u64) -> Vec<f64> {
     let sources = sample_sources(g.node_count(), k, seed);
     betweenness_from_sources(g, &sources).edges
+}
+
+/// [`edge_betweenness_sampled`] that stops soon after `cancel` is cancelled.
+pub fn edge_betweenness_sampled_until(
+    g: &Csr,
+    k: usize,
+    seed: u64,
+    cancel: &Cancel,
+) -> Result<Vec<f64>, Cancelled> {
+    let sources = sample_sources(g.node_count(), k, seed);
+    Ok(betweenness_from_sources_until(g, &sources, cancel)?.edges)
 }
 
 #[cfg(test)]
@@ -1899,7 +1980,7 @@ mod tests {
         let fast = betweenness_from_sources(&g, &sources);
         let exact = finish(
             &pg,
-            raw_sums(&pg, &sources, Strategy::Exact),
+            raw_sums(&pg, &sources, Strategy::Exact, &Cancel::never()).unwrap(),
             Some(&sources),
         );
         assert_close(&fast.edges, &exact.edges);
@@ -1937,5 +2018,47 @@ mod tests {
         let s = sample_sources(100, 10, 4);
         assert_eq!(s.len(), 10);
         assert!(s.windows(2).all(|w| w[0] < w[1]));
+    }
+
+    /// A token cancelled while the sources run stops every search path (sweeps,
+    /// classic, sampled) with `Err`, and an untouched token gives the usual values.
+    #[test]
+    fn cancelling_stops_every_search_path() {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        let tg = crate::testgraph::street_grid(&crate::testgraph::GridParams::sized(40, 40), 3);
+        let g = Csr::from_edges(tg.n, &tg.edges).unwrap();
+        let live = Cancel::new();
+        assert_eq!(
+            edge_betweenness_until(&g, &live).unwrap(),
+            edge_betweenness(&g)
+        );
+        for force in [Force::Auto, Force::Classic, Force::Unfolded] {
+            // Cancelled after a few checks, i.e. in the middle of the run.
+            let root = Cancel::new();
+            let checks = AtomicUsize::new(0);
+            let token = root.child();
+            let r = std::thread::scope(|s| {
+                let t = s.spawn(|| betweenness_and_stats_until(&g, force, &token));
+                while checks.fetch_add(1, Ordering::Relaxed) < 3 && !t.is_finished() {
+                    std::thread::sleep(std::time::Duration::from_micros(200));
+                }
+                root.cancel();
+                t.join().unwrap()
+            });
+            // Either it finished before the cancel (a fast machine) with the usual
+            // values, or it stopped.
+            match r {
+                Ok((b, _)) => assert_eq!(b, betweenness_with(&g, force)),
+                Err(Cancelled) => {}
+            }
+            assert!(betweenness_and_stats_until(&g, force, &root).is_err());
+        }
+        let done = Cancel::new();
+        done.cancel();
+        assert!(edge_betweenness_sampled_until(&g, 50, 1, &done).is_err());
+        assert_eq!(
+            edge_betweenness_sampled_until(&g, 50, 1, &Cancel::never()).unwrap(),
+            edge_betweenness_sampled(&g, 50, 1)
+        );
     }
 }

@@ -75,6 +75,16 @@ pub struct Csr {
 }
 
 impl Csr {
+    /// Bytes held on the heap by the graph's arrays (at their capacity).
+    pub fn heap_bytes(&self) -> usize {
+        4 * (self.offsets.capacity()
+            + self.targets.capacity()
+            + self.edge_ids.capacity()
+            + self.tails.capacity()
+            + self.heads.capacity())
+            + 8 * (self.weights.capacity() + self.lengths.capacity())
+    }
+
     /// Builds the graph from `(tail, head, length_m)` triples; the edge id of
     /// each edge is its index in `edges`.
     ///

@@ -22,6 +22,7 @@ pub mod profile;
 pub mod route;
 pub mod snap;
 pub mod subnet;
+pub mod subnet_bc;
 pub mod usage;
 pub mod zones;
 
@@ -33,8 +34,10 @@ pub use ids::{EdgeIx, NodeIx, OsmNodeId, OsmWayId};
 pub use osm::{OsmData, OsmError, read_pbf};
 pub use profile::Profile;
 pub use route::{
-    BatteryOutcome, BcCache, BcMode, RouteError, RouteOutcome, RouteQuery, route,
-    route_with_battery,
+    BatteryOutcome, RouteError, RouteOutcome, RouteQuery, route, route_until, route_with_battery,
+    route_with_battery_until,
 };
+pub use shyway_cancel::{Cancel, Cancelled};
 pub use snap::{Snap, TooFar};
+pub use subnet_bc::{BcCache, BcCaps, BcError, BcEvent, BcMode, CacheTotals};
 pub use zones::{Zone, ZoneKind, ZoneShape, ZoneSource, Zones, ZonesError};

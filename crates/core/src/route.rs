@@ -7,12 +7,12 @@ use crate::hazard::{HazardParams, ProjectedZones};
 use crate::ids::{EdgeIx, NodeIx};
 use crate::snap::TooFar;
 use crate::subnet::{SquareBox, SubNetwork};
+pub use crate::subnet_bc::{BcCache, BcError, BcMode, EdgeZoneDistances, SubnetBc};
 use crate::usage::UsageDensity;
 use crate::zones::Zones;
-use rustc_hash::FxHashMap;
-use serde::{Deserialize, Serialize};
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, Mutex, OnceLock};
+use serde::Serialize;
+use shyway_cancel::{Cancel, Cancelled};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Highway classes counted as busy main roads in exposure reports.
@@ -26,21 +26,6 @@ pub const MAIN_ROADS: &[&str] = &[
     "tertiary",
     "tertiary_link",
 ];
-
-/// How betweenness is computed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case", tag = "mode")]
-pub enum BcMode {
-    /// Brandes from every node: equal to NetworkX.
-    Exact,
-    /// Brandes from `sources` sampled nodes, extrapolated (NetworkX's `k`).
-    Sampled {
-        /// Number of source nodes.
-        sources: usize,
-        /// RNG seed.
-        seed: u64,
-    },
-}
 
 /// Errors of a route query.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -73,6 +58,12 @@ pub enum RouteError {
     /// A parameter is out of range.
     #[error(transparent)]
     Invalid(#[from] crate::hazard::InvalidParam),
+    /// The query is over a cost cap ([`crate::subnet_bc::BcCaps`]); nothing was computed.
+    #[error("{0}")]
+    TooBig(String),
+    /// The query was cancelled (timed out, dropped, or the service is shutting down).
+    #[error("cancelled")]
+    Cancelled,
     /// The destination is beyond the battery range and no charging station helps.
     #[error(
         "the route is {length_m:.0} m, beyond the battery range of {range_m:.0} m, and no charging station within range makes both legs fit"
@@ -83,207 +74,6 @@ pub enum RouteError {
         /// The range, metres.
         range_m: f64,
     },
-}
-
-/// Betweenness of one sub-network, shared by all queries that use the same box.
-#[derive(Debug)]
-pub struct SubnetBc {
-    /// The box.
-    pub square: SquareBox,
-    /// The sub-network.
-    pub net: SubNetwork,
-    /// Normalised edge betweenness, `1/(n(n-1))`, by local edge id.
-    pub bc_raw: Vec<f64>,
-    /// Time the betweenness took, in milliseconds.
-    pub compute_ms: f64,
-    /// How it was computed.
-    pub mode: BcMode,
-    /// Zone distances of the edges for the zone sets used lately (by
-    /// [`Zones::fingerprint`]), most recent first; they do not depend on the
-    /// query's parameters, so a warm query only maps them to scores.
-    zone_distances: Mutex<Vec<(u64, Arc<EdgeZoneDistances>)>>,
-}
-
-/// Zone sets whose edge distances a [`SubnetBc`] keeps (the city's, and a what-if set).
-const ZONE_SETS_KEPT: usize = 2;
-
-/// Distances from every edge of a sub-network to the nearest zones, by local edge id.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct EdgeZoneDistances {
-    /// To the nearest shared-space zone, metres.
-    pub zone_m: Vec<f64>,
-    /// To the nearest specific intersection, metres.
-    pub intersection_m: Vec<f64>,
-}
-
-impl SubnetBc {
-    /// Extracts the sub-network of `square` and computes its betweenness.
-    pub fn compute(graph: &StreetGraph, square: SquareBox, mode: BcMode) -> Self {
-        let net = SubNetwork::extract(graph, &square.bbox);
-        let t = Instant::now();
-        let bc_raw = match mode {
-            BcMode::Exact => shyway_betweenness::edge_betweenness(&net.csr),
-            BcMode::Sampled { sources, seed } => shyway_betweenness::edge_betweenness_sampled(
-                &net.csr,
-                sources.min(net.node_count()),
-                seed,
-            ),
-        };
-        SubnetBc {
-            square,
-            net,
-            bc_raw,
-            compute_ms: t.elapsed().as_secs_f64() * 1e3,
-            mode,
-            zone_distances: Mutex::new(Vec::new()),
-        }
-    }
-
-    /// Distances from the edges to `zones`, computed once per zone set and kept.
-    pub fn zone_distances(&self, graph: &StreetGraph, zones: &Zones) -> Arc<EdgeZoneDistances> {
-        let key = zones.fingerprint();
-        let lock = || {
-            self.zone_distances
-                .lock()
-                .unwrap_or_else(|p| p.into_inner())
-        };
-        if let Some((_, d)) = lock().iter().find(|(k, _)| *k == key) {
-            return Arc::clone(d);
-        }
-        // Computed outside the lock; two concurrent first queries may both compute.
-        let frame = LocalFrame::new(self.square.center);
-        let projected = ProjectedZones::new(zones, &frame);
-        let m = self.net.edge_count();
-        let mut d = EdgeZoneDistances {
-            zone_m: Vec::with_capacity(m),
-            intersection_m: Vec::with_capacity(m),
-        };
-        for &e in &self.net.edges {
-            let z = projected.distances(graph.edge(e), &frame);
-            d.zone_m.push(z.shared_space_m);
-            d.intersection_m.push(z.intersection_m);
-        }
-        let d = Arc::new(d);
-        let mut kept = lock();
-        kept.retain(|(k, _)| *k != key);
-        kept.insert(0, (key, Arc::clone(&d)));
-        kept.truncate(ZONE_SETS_KEPT);
-        d
-    }
-
-    /// Betweenness min-max scaled to `[0, bc_max]`, by local edge id.
-    pub fn scaled(&self, bc_max: f64) -> Vec<f64> {
-        let (lo, hi) = self
-            .bc_raw
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &b| {
-                (lo.min(b), hi.max(b))
-            });
-        if hi > lo {
-            self.bc_raw
-                .iter()
-                .map(|b| (b - lo) / (hi - lo) * bc_max)
-                .collect()
-        } else {
-            vec![0.0; self.bc_raw.len()]
-        }
-    }
-}
-
-type BoxKey = (String, [i64; 4], BcMode);
-/// A cache slot: last use, and the value once computed.
-type Slot = (u64, Arc<OnceLock<Arc<SubnetBc>>>);
-
-/// A bounded cache of sub-network betweenness, keyed by profile, box and mode.
-///
-/// Concurrent misses on the same key compute once; the least recently used entry goes
-/// when the cache is full.
-#[derive(Debug)]
-pub struct BcCache {
-    capacity: usize,
-    entries: Mutex<FxHashMap<BoxKey, Slot>>,
-    clock: AtomicU64,
-    hits: AtomicU64,
-    misses: AtomicU64,
-}
-
-impl BcCache {
-    /// A cache holding at most `capacity` sub-networks (0 disables caching).
-    pub fn new(capacity: usize) -> Self {
-        Self {
-            capacity,
-            entries: Mutex::new(FxHashMap::default()),
-            clock: AtomicU64::new(0),
-            hits: AtomicU64::new(0),
-            misses: AtomicU64::new(0),
-        }
-    }
-
-    /// `(hits, misses)` so far.
-    pub fn stats(&self) -> (u64, u64) {
-        (
-            self.hits.load(Ordering::Relaxed),
-            self.misses.load(Ordering::Relaxed),
-        )
-    }
-
-    /// Entries held now.
-    pub fn len(&self) -> usize {
-        self.entries.lock().map(|e| e.len()).unwrap_or(0)
-    }
-
-    /// True when nothing is cached.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// The betweenness of `square` for `profile`, computed on a miss. Returns whether it
-    /// was a hit.
-    pub fn get(
-        &self,
-        graph: &StreetGraph,
-        square: SquareBox,
-        mode: BcMode,
-    ) -> (Arc<SubnetBc>, bool) {
-        if self.capacity == 0 {
-            self.misses.fetch_add(1, Ordering::Relaxed);
-            return (Arc::new(SubnetBc::compute(graph, square, mode)), false);
-        }
-        let key: BoxKey = (
-            graph.report().profile.clone(),
-            square.bbox.to_array().map(|v| (v * 1e7).round() as i64),
-            mode,
-        );
-        let now = self.clock.fetch_add(1, Ordering::Relaxed);
-        let cell = {
-            let mut map = self.entries.lock().unwrap_or_else(|p| p.into_inner());
-            if !map.contains_key(&key)
-                && map.len() >= self.capacity
-                && let Some(old) = map
-                    .iter()
-                    .min_by_key(|(_, (t, _))| *t)
-                    .map(|(k, _)| k.clone())
-            {
-                map.remove(&old);
-            }
-            let entry = map
-                .entry(key)
-                .or_insert_with(|| (now, Arc::new(OnceLock::new())));
-            entry.0 = now;
-            Arc::clone(&entry.1)
-        };
-        let mut computed = false;
-        let value = cell.get_or_init(|| {
-            computed = true;
-            Arc::new(SubnetBc::compute(graph, square, mode))
-        });
-        if computed {
-            self.misses.fetch_add(1, Ordering::Relaxed);
-        } else {
-            self.hits.fetch_add(1, Ordering::Relaxed);
-        }
-        (Arc::clone(value), !computed)
-    }
 }
 
 /// Everything a route query can set.
@@ -307,6 +97,21 @@ pub struct RouteQuery<'a> {
     pub usage: Option<&'a UsageDensity>,
     /// Betweenness mode.
     pub bc: BcMode,
+}
+
+impl From<BcError> for RouteError {
+    fn from(e: BcError) -> Self {
+        match e {
+            BcError::TooBig(m) => RouteError::TooBig(m),
+            BcError::Cancelled => RouteError::Cancelled,
+        }
+    }
+}
+
+impl From<Cancelled> for RouteError {
+    fn from(_: Cancelled) -> Self {
+        RouteError::Cancelled
+    }
 }
 
 /// Per-edge scores of a sub-network, by local edge id.
@@ -339,9 +144,24 @@ pub fn score_edges(
     params: &HazardParams,
     usage: Option<&UsageDensity>,
 ) -> EdgeScores {
+    match score_edges_until(graph, sub, zones, params, usage, &Cancel::never()) {
+        Ok(s) => s,
+        Err(Cancelled) => unreachable!("a token that is never cancelled"),
+    }
+}
+
+/// [`score_edges`] that stops soon after `cancel` is cancelled.
+pub fn score_edges_until(
+    graph: &StreetGraph,
+    sub: &SubnetBc,
+    zones: &Zones,
+    params: &HazardParams,
+    usage: Option<&UsageDensity>,
+    cancel: &Cancel,
+) -> Result<EdgeScores, Cancelled> {
     let m = sub.net.edge_count();
-    let d = sub.zone_distances(graph, zones);
-    EdgeScores {
+    let d = sub.zone_distances_until(graph, zones, cancel)?;
+    Ok(EdgeScores {
         haz: d.zone_m.iter().map(|&z| params.haz_at(z)).collect(),
         pa: d.intersection_m.iter().map(|&i| params.pa_at(i)).collect(),
         distances: Arc::clone(&d),
@@ -350,7 +170,7 @@ pub fn score_edges(
             Some(u) if params.ic_max > 0.0 => u.edge_values(graph, &sub.net.edges, params.ic_max),
             _ => vec![0.0; m],
         },
-    }
+    })
 }
 
 /// A path through the graph.
@@ -437,6 +257,17 @@ pub fn route(
     cache: &BcCache,
     q: &RouteQuery,
 ) -> Result<RouteOutcome, RouteError> {
+    route_until(graph, cache, q, &Cancel::never())
+}
+
+/// [`route`] that stops with [`RouteError::Cancelled`] soon after `cancel` is cancelled;
+/// a box over the cache's caps is refused ([`RouteError::TooBig`]) before any work.
+pub fn route_until(
+    graph: &StreetGraph,
+    cache: &BcCache,
+    q: &RouteQuery,
+    cancel: &Cancel,
+) -> Result<RouteOutcome, RouteError> {
     let t0 = Instant::now();
     q.params.validate()?;
     let so = graph
@@ -459,7 +290,7 @@ pub fn route(
 
     let t1 = Instant::now();
     let square = SquareBox::for_pair(po, pd, q.box_m, q.box_snap_m, graph.frame());
-    let (sub, bc_cached) = cache.get(graph, square, q.bc);
+    let (sub, bc_cached) = cache.get_until(graph, square, q.bc, cancel)?;
     let subnet_ms = ms(t1);
 
     let no_route = || RouteError::NoRoute {
@@ -474,9 +305,10 @@ pub fn route(
     };
 
     let t2 = Instant::now();
-    let scores = score_edges(graph, &sub, q.zones, &q.params, q.usage);
+    let scores = score_edges_until(graph, &sub, q.zones, &q.params, q.usage, cancel)?;
     let score_ms = ms(t2);
 
+    cancel.check()?;
     let t3 = Instant::now();
     let csr = &sub.net.csr;
     let (lsp, shortest_local) =
@@ -628,7 +460,18 @@ pub fn route_with_battery(
     q: &RouteQuery,
     range_m: f64,
 ) -> Result<BatteryOutcome, RouteError> {
-    let direct = route(graph, cache, q)?;
+    route_with_battery_until(graph, cache, q, range_m, &Cancel::never())
+}
+
+/// [`route_with_battery`] that stops soon after `cancel` is cancelled.
+pub fn route_with_battery_until(
+    graph: &StreetGraph,
+    cache: &BcCache,
+    q: &RouteQuery,
+    range_m: f64,
+    cancel: &Cancel,
+) -> Result<BatteryOutcome, RouteError> {
+    let direct = route_until(graph, cache, q, cancel)?;
     if direct.social.length_m <= range_m {
         return Ok(BatteryOutcome { direct, stop: None });
     }
@@ -646,7 +489,7 @@ pub fn route_with_battery(
     for (_, z) in stations.into_iter().take(MAX_STATIONS_TRIED) {
         let at = z.anchor();
         let leg = |from, to| {
-            route(
+            route_until(
                 graph,
                 cache,
                 &RouteQuery {
@@ -654,9 +497,17 @@ pub fn route_with_battery(
                     to,
                     ..q.clone()
                 },
+                cancel,
             )
         };
-        let (Ok(a), Ok(b)) = (leg(q.from, at), leg(at, q.to)) else {
+        let (a, b) = (leg(q.from, at), leg(at, q.to));
+        // A cancelled or refused leg ends the search; an unroutable one skips the station.
+        for r in [&a, &b] {
+            if let Err(e @ (RouteError::Cancelled | RouteError::TooBig(_))) = r {
+                return Err(e.clone());
+            }
+        }
+        let (Ok(a), Ok(b)) = (a, b) else {
             continue;
         };
         if a.social.length_m > range_m || b.social.length_m > range_m {

@@ -88,6 +88,13 @@ impl SpatialIndex {
         out
     }
 
+    /// How many nodes lie in the box `[min, max]` of the local frame (metres), without
+    /// collecting them: the cost estimate of a sub-network before it is built.
+    pub fn count_in(&self, min: [f64; 2], max: [f64; 2]) -> usize {
+        let env = rstar::AABB::from_corners(min, max);
+        self.nodes.locate_in_envelope(&env).count()
+    }
+
     /// The nearest edge, if any, with its planar distance in metres.
     pub fn nearest_edge(&self, frame: &LocalFrame, p: LonLat) -> Option<(EdgeIx, f64)> {
         let q = frame.project(p);

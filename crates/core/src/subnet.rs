@@ -87,6 +87,16 @@ impl SquareBox {
     }
 }
 
+/// The window of the graph's spatial index (local metres) that covers `bbox`.
+fn index_window(graph: &StreetGraph, bbox: &BBox) -> ([f64; 2], [f64; 2]) {
+    let frame = graph.frame();
+    let a = frame.project(LonLat::new(bbox.min_lon, bbox.min_lat));
+    let b = frame.project(LonLat::new(bbox.max_lon, bbox.max_lat));
+    // The graph's frame is not the box's: take a margin, then filter in degrees.
+    let m = 0.01 * (b[0] - a[0]).abs().max((b[1] - a[1]).abs()) + 1.0;
+    ([a[0] - m, a[1] - m], [b[0] + m, b[1] + m])
+}
+
 /// The part of a graph inside a box, as a compact graph for the algorithms.
 #[derive(Debug)]
 pub struct SubNetwork {
@@ -100,16 +110,20 @@ pub struct SubNetwork {
 }
 
 impl SubNetwork {
+    /// An upper bound of the nodes [`SubNetwork::extract`] takes for `bbox`, from the
+    /// spatial index alone (about a millisecond): what admission control reads before
+    /// any work starts.
+    pub fn estimate_nodes(graph: &StreetGraph, bbox: &BBox) -> usize {
+        let (min, max) = index_window(graph, bbox);
+        graph.index().count_in(min, max)
+    }
+
     /// Nodes inside `bbox` (degrees) and the edges with both ends among them.
     pub fn extract(graph: &StreetGraph, bbox: &BBox) -> Self {
-        let frame = graph.frame();
-        let a = frame.project(LonLat::new(bbox.min_lon, bbox.min_lat));
-        let b = frame.project(LonLat::new(bbox.max_lon, bbox.max_lat));
-        // The graph's frame is not the box's: take a margin, then filter in degrees.
-        let m = 0.01 * (b[0] - a[0]).abs().max((b[1] - a[1]).abs()) + 1.0;
+        let (min, max) = index_window(graph, bbox);
         let nodes: Vec<NodeIx> = graph
             .index()
-            .nodes_in([a[0] - m, a[1] - m], [b[0] + m, b[1] + m])
+            .nodes_in(min, max)
             .into_iter()
             .filter(|n| bbox.contains(graph.node(*n).pos))
             .collect();
@@ -155,6 +169,15 @@ impl SubNetwork {
     /// Number of edges.
     pub fn edge_count(&self) -> usize {
         self.edges.len()
+    }
+
+    /// Bytes held on the heap (vectors at capacity, the id map at its capacity).
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let (n, m) = (self.nodes.capacity(), self.edges.capacity());
+        // Hash map: key, value and one control byte per bucket, buckets ~ 8/7 x capacity.
+        let map = self.local_of.capacity() * 8 / 7 * (size_of::<(NodeIx, u32)>() + 1);
+        n * size_of::<NodeIx>() + m * size_of::<EdgeIx>() + map + self.csr.heap_bytes()
     }
 }
 

@@ -5,24 +5,46 @@ use std::num::NonZeroUsize;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// A bounded LRU map shared between threads.
+/// A bounded LRU map shared between threads: at most so many entries and, with a weight
+/// function, so many bytes.
 #[derive(Debug)]
 pub struct TileCache<K: Hash + Eq, V: Clone> {
-    inner: Mutex<lru::LruCache<K, V>>,
+    inner: Mutex<Held<K, V>>,
+    max_bytes: usize,
+    weigh: fn(&V) -> usize,
     hits: AtomicU64,
     misses: AtomicU64,
+}
+
+#[derive(Debug)]
+struct Held<K: Hash + Eq, V> {
+    lru: lru::LruCache<K, V>,
+    bytes: usize,
 }
 
 impl<K: Hash + Eq, V: Clone> TileCache<K, V> {
     /// A cache holding at most `capacity` entries (at least one).
     pub fn new(capacity: usize) -> Self {
+        Self::with_budget(capacity, usize::MAX, |_| 0)
+    }
+
+    /// A cache of at most `capacity` entries whose `weigh`ts add up to at most `max_bytes`.
+    pub fn with_budget(capacity: usize, max_bytes: usize, weigh: fn(&V) -> usize) -> Self {
         TileCache {
-            inner: Mutex::new(lru::LruCache::new(
-                NonZeroUsize::new(capacity.max(1)).expect("at least one"),
-            )),
+            inner: Mutex::new(Held {
+                lru: lru::LruCache::new(NonZeroUsize::new(capacity.max(1)).expect("at least one")),
+                bytes: 0,
+            }),
+            max_bytes,
+            weigh,
             hits: AtomicU64::new(0),
             misses: AtomicU64::new(0),
         }
+    }
+
+    /// Bytes held now (by the weight function; 0 without one).
+    pub fn bytes(&self) -> usize {
+        self.inner.lock().unwrap_or_else(|e| e.into_inner()).bytes
     }
 
     /// The value for `key`, marking it recently used.
@@ -31,6 +53,7 @@ impl<K: Hash + Eq, V: Clone> TileCache<K, V> {
             .inner
             .lock()
             .unwrap_or_else(|e| e.into_inner())
+            .lru
             .get(key)
             .cloned();
         let counter = if v.is_some() {
@@ -42,17 +65,30 @@ impl<K: Hash + Eq, V: Clone> TileCache<K, V> {
         v
     }
 
-    /// Stores a value, evicting the least recently used entry when full.
+    /// Stores a value, evicting least recently used entries while over either bound.
     pub fn put(&self, key: K, value: V) {
-        self.inner
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .put(key, value);
+        let w = (self.weigh)(&value);
+        let mut h = self.inner.lock().unwrap_or_else(|e| e.into_inner());
+        h.bytes += w;
+        if let Some((_, old)) = h.lru.push(key, value) {
+            // The replaced value, or the entry evicted for room.
+            h.bytes -= (self.weigh)(&old);
+        }
+        while h.bytes > self.max_bytes {
+            match h.lru.pop_lru() {
+                Some((_, old)) => h.bytes -= (self.weigh)(&old),
+                None => break,
+            }
+        }
     }
 
     /// Entries held now.
     pub fn len(&self) -> usize {
-        self.inner.lock().unwrap_or_else(|e| e.into_inner()).len()
+        self.inner
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .lru
+            .len()
     }
 
     /// True when nothing is held.
@@ -94,6 +130,23 @@ mod tests {
         assert_eq!(c.get(&1), Some("a"));
         assert_eq!(c.len(), 2);
         assert_eq!(c.stats(), (2, 1));
+    }
+
+    #[test]
+    fn bounded_in_bytes() {
+        let c: TileCache<u32, Vec<u8>> = TileCache::with_budget(100, 250, |v| v.len());
+        for k in 0..3 {
+            c.put(k, vec![0; 100]);
+        }
+        assert_eq!((c.len(), c.bytes()), (2, 200));
+        assert_eq!(c.get(&0), None);
+        // Replacing a value re-weighs it.
+        c.put(2, vec![0; 10]);
+        assert_eq!(c.bytes(), 110);
+        // A value over the whole budget is not kept.
+        c.put(9, vec![0; 1000]);
+        assert_eq!(c.get(&9), None);
+        assert!(c.bytes() <= 250);
     }
 
     #[test]

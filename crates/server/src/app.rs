@@ -38,6 +38,10 @@ pub fn router(state: AppState) -> Router {
         .fallback(not_found)
         .layer(axum::extract::DefaultBodyLimit::max(limits.max_body_bytes))
         .layer(bounded)
+        // A declared Content-Length over the limit is refused before the body is read.
+        .layer(tower_http::limit::RequestBodyLimitLayer::new(
+            limits.max_body_bytes,
+        ))
         // Outside the concurrency limit: probes and scrapes still answer while the service
         // sheds load (a liveness probe must not restart a replica for being busy).
         .route("/health", get(routes::health::health))

@@ -100,10 +100,26 @@ pub fn run() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("shyway: {e:#}");
+            eprintln!("shyway: {}", one_line(&e));
             ExitCode::FAILURE
         }
     }
+}
+
+/// An error and its causes on one line, leaving out a cause whose text the message
+/// before it already contains (our errors write their source into their message).
+fn one_line(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if !line.contains(&text) {
+            if !line.is_empty() {
+                line.push_str(": ");
+            }
+            line.push_str(&text);
+        }
+    }
+    line
 }
 
 fn init_logging(json: bool) {
@@ -147,7 +163,10 @@ fn serve(args: ServeArgs) -> anyhow::Result<()> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()?;
-    runtime.block_on(crate::serve::serve(state, listen))?;
+    let served = runtime.block_on(crate::serve::serve(state, listen));
+    // Work that ignored its cancellation must not hold the process past the grace period.
+    runtime.shutdown_timeout(std::time::Duration::from_secs(2));
+    served?;
     Ok(())
 }
 

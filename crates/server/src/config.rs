@@ -54,8 +54,19 @@ pub struct Limits {
     /// Most trajectory samples (agents x (steps + 1)) of one `/simulate` run: bounds memory and
     /// the size of the response.
     pub max_samples: u64,
-    /// Wall time one `/simulate` run may take, in seconds; beyond it the request fails with 413.
+    /// Wall time one `/simulate` run may take, in seconds; beyond it the request fails with
+    /// `TooBig`.
     pub max_wall_time_s: f64,
+    /// CPU-bound jobs (routes, layers, figures, tiles, simulations) running at once; more
+    /// wait for a slot within their request timeout (default: the machine's cores).
+    pub max_running_jobs: usize,
+    /// Open client connections; beyond it a new connection is closed at once.
+    pub max_connections: usize,
+    /// Seconds a client may take to send a request's headers (also the idle time allowed
+    /// between requests on a kept-alive connection).
+    pub header_timeout_s: f64,
+    /// Seconds SIGTERM/SIGINT waits for in-flight requests before cancelling their work.
+    pub shutdown_grace_s: f64,
 }
 
 impl Default for Limits {
@@ -69,6 +80,10 @@ impl Default for Limits {
             max_steps: 20_000,
             max_samples: 1_000_000,
             max_wall_time_s: 10.0,
+            max_running_jobs: std::thread::available_parallelism().map_or(2, |n| n.get()),
+            max_connections: 512,
+            header_timeout_s: 10.0,
+            shutdown_grace_s: 5.0,
         }
     }
 }
@@ -84,6 +99,11 @@ pub struct Routing {
     pub box_snap_m: f64,
     /// Sub-networks whose betweenness is kept in memory.
     pub bc_cache_boxes: usize,
+    /// Memory the betweenness cache may hold, in MiB (an 8 km type1 box of Milan is about
+    /// 6 MB, a 5 km type2 box about 1.5 MB).
+    pub bc_cache_mb: f64,
+    /// Memory the rendered-tile cache may hold, in MiB.
+    pub tile_cache_mb: f64,
     /// Largest sub-network (nodes) whose exact betweenness a request may ask for.
     pub max_bc_nodes: usize,
 }
@@ -94,6 +114,8 @@ impl Default for Routing {
             box_m: 5000.0,
             box_snap_m: 100.0,
             bc_cache_boxes: 128,
+            bc_cache_mb: 192.0,
+            tile_cache_mb: 32.0,
             max_bc_nodes: 20_000,
         }
     }
@@ -238,17 +260,9 @@ impl Config {
                 .unwrap_or_else(|| "custom".into()),
         });
         let snap_max_m = file.snap_max_m.unwrap_or(300.0);
-        if !(snap_max_m.is_finite() && snap_max_m > 0.0) {
-            return Err(ConfigError::Invalid(format!(
-                "snap_max_m must be a positive number of metres, got {snap_max_m}"
-            )));
-        }
-        let wall = file.limits.max_wall_time_s;
-        if !(wall.is_finite() && wall > 0.0 && wall <= 3600.0) {
-            return Err(ConfigError::Invalid(format!(
-                "limits.max_wall_time_s must be in (0, 3600] seconds, got {wall}"
-            )));
-        }
+        check_range("snap_max_m", snap_max_m, 1.0, 10_000.0, "m")?;
+        file.limits.validate()?;
+        file.routing.validate(&file.limits)?;
         for origin in &file.cors_origins {
             check_origin(origin)?;
         }
@@ -296,5 +310,170 @@ fn check_origin(origin: &str) -> Result<()> {
         Err(ConfigError::Invalid(format!(
             "cors_origins: {origin:?} is not \"*\" or an origin like \"https://dashboard.example.org\""
         )))
+    }
+}
+
+/// `key = value` must be a finite number in `[lo, hi]`.
+fn check_range(key: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
+    if value.is_finite() && (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(ConfigError::Invalid(format!(
+            "{key} = {value}: must be a number in [{lo}, {hi}]{}{unit}",
+            if unit.is_empty() { "" } else { " " }
+        )))
+    }
+}
+
+/// A whole number `key = value` must be in `[lo, hi]`.
+fn check_count(key: &str, value: usize, lo: usize, hi: usize) -> Result<()> {
+    if (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(ConfigError::Invalid(format!(
+            "{key} = {value}: must be a whole number in [{lo}, {hi}]"
+        )))
+    }
+}
+
+impl Limits {
+    /// Every limit within a range that leaves a working service: one error naming the key
+    /// and the allowed range.
+    pub fn validate(&self) -> Result<()> {
+        check_count("limits.max_body_bytes", self.max_body_bytes, 1024, 1 << 30)?;
+        check_range(
+            "limits.request_timeout_s",
+            self.request_timeout_s,
+            0.1,
+            3600.0,
+            "s",
+        )?;
+        check_count(
+            "limits.max_concurrent_requests",
+            self.max_concurrent_requests,
+            1,
+            100_000,
+        )?;
+        check_range(
+            "limits.max_box_side_m",
+            self.max_box_side_m,
+            500.0,
+            100_000.0,
+            "m",
+        )?;
+        check_count("limits.max_agents", self.max_agents, 1, 1_000_000)?;
+        check_count("limits.max_steps", self.max_steps as usize, 1, 10_000_000)?;
+        check_count(
+            "limits.max_samples",
+            self.max_samples as usize,
+            1,
+            1_000_000_000,
+        )?;
+        check_range(
+            "limits.max_wall_time_s",
+            self.max_wall_time_s,
+            0.1,
+            3600.0,
+            "s",
+        )?;
+        check_count("limits.max_running_jobs", self.max_running_jobs, 1, 1024)?;
+        check_count("limits.max_connections", self.max_connections, 1, 1_000_000)?;
+        check_range(
+            "limits.header_timeout_s",
+            self.header_timeout_s,
+            0.1,
+            3600.0,
+            "s",
+        )?;
+        check_range(
+            "limits.shutdown_grace_s",
+            self.shutdown_grace_s,
+            0.0,
+            600.0,
+            "s",
+        )?;
+        Ok(())
+    }
+}
+
+impl Routing {
+    /// Every routing setting within its range (the box within `limits.max_box_side_m`).
+    pub fn validate(&self, limits: &Limits) -> Result<()> {
+        check_range(
+            "routing.box_m",
+            self.box_m,
+            500.0,
+            limits.max_box_side_m,
+            "m",
+        )?;
+        check_range("routing.box_snap_m", self.box_snap_m, 0.0, 1000.0, "m")?;
+        check_count("routing.bc_cache_boxes", self.bc_cache_boxes, 0, 100_000)?;
+        check_range("routing.bc_cache_mb", self.bc_cache_mb, 0.0, 1e6, "MiB")?;
+        check_range("routing.tile_cache_mb", self.tile_cache_mb, 0.0, 1e6, "MiB")?;
+        check_count("routing.max_bc_nodes", self.max_bc_nodes, 100, 10_000_000)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn resolve(toml: &str) -> Result<Config> {
+        let dir = std::env::temp_dir().join(format!("shyway-cfg-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(format!("{:x}.toml", {
+            use std::hash::{Hash, Hasher};
+            let mut h = std::collections::hash_map::DefaultHasher::new();
+            toml.hash(&mut h);
+            h.finish()
+        }));
+        std::fs::write(&path, toml).unwrap();
+        Config::resolve(&Overrides {
+            config: Some(path),
+            ..Overrides::default()
+        })
+    }
+
+    #[test]
+    fn out_of_range_values_name_the_key_and_the_range() {
+        for (toml, key) in [
+            (
+                "[limits]\nrequest_timeout_s = -1",
+                "limits.request_timeout_s",
+            ),
+            (
+                "[limits]\nrequest_timeout_s = nan",
+                "limits.request_timeout_s",
+            ),
+            (
+                "[limits]\nrequest_timeout_s = inf",
+                "limits.request_timeout_s",
+            ),
+            (
+                "[limits]\nrequest_timeout_s = 0",
+                "limits.request_timeout_s",
+            ),
+            (
+                "[limits]\nmax_concurrent_requests = 0",
+                "limits.max_concurrent_requests",
+            ),
+            ("[limits]\nmax_body_bytes = 0", "limits.max_body_bytes"),
+            ("[limits]\nmax_box_side_m = -1", "limits.max_box_side_m"),
+            ("[limits]\nmax_running_jobs = 0", "limits.max_running_jobs"),
+            ("[limits]\nmax_connections = 0", "limits.max_connections"),
+            ("[routing]\nbox_m = nan", "routing.box_m"),
+            ("[routing]\nbox_m = 9000", "routing.box_m"),
+            ("[routing]\nbc_cache_mb = -5", "routing.bc_cache_mb"),
+            ("snap_max_m = 0", "snap_max_m"),
+        ] {
+            let err = resolve(toml).unwrap_err().to_string();
+            assert!(
+                err.contains(key) && err.contains("must be"),
+                "{toml}: {err}"
+            );
+            assert!(!err.contains('\n'), "one line: {err}");
+        }
+        assert!(resolve("[limits]\nrequest_timeout_s = 5\n[routing]\nbc_cache_mb = 64").is_ok());
     }
 }

@@ -38,6 +38,9 @@ pub enum AppError {
     /// The request took longer than allowed.
     #[error("{0}")]
     Timeout(String),
+    /// The service is shutting down and cancelled the request's work.
+    #[error("the service is shutting down; try another replica or again shortly")]
+    ShuttingDown,
     /// A bug or an I/O failure: logged, never shown in detail.
     #[error("internal error")]
     Internal(String),
@@ -71,6 +74,7 @@ impl AppError {
             AppError::NotFound(_) => ("NotFound", StatusCode::NOT_FOUND),
             AppError::Overloaded => ("Overloaded", StatusCode::SERVICE_UNAVAILABLE),
             AppError::Timeout(_) => ("Timeout", StatusCode::SERVICE_UNAVAILABLE),
+            AppError::ShuttingDown => ("ShuttingDown", StatusCode::SERVICE_UNAVAILABLE),
             AppError::Internal(_) => ("Internal", StatusCode::INTERNAL_SERVER_ERROR),
         }
     }
@@ -87,11 +91,40 @@ impl IntoResponse for AppError {
             other => other.to_string(),
         };
         let mut response = (status, Json(ErrorBody { code, message })).into_response();
-        if matches!(self, AppError::Overloaded | AppError::Timeout(_)) {
+        if matches!(
+            self,
+            AppError::Overloaded | AppError::Timeout(_) | AppError::ShuttingDown
+        ) {
             response
                 .headers_mut()
                 .insert(header::RETRY_AFTER, HeaderValue::from_static("1"));
         }
         response
+    }
+}
+
+impl From<shyway_core::RouteError> for AppError {
+    fn from(e: shyway_core::RouteError) -> Self {
+        use shyway_core::RouteError as E;
+        match e {
+            E::TooFar { .. } => AppError::NoSegment(e.to_string()),
+            E::NoRoute { .. } | E::OutOfRange { .. } => AppError::NoRoute(e.to_string()),
+            E::SamePoint(_) | E::Invalid(_) => AppError::InvalidValue(e.to_string()),
+            E::TooBig(m) => AppError::TooBig(m),
+            // Only a request that is gone or a service going down sees its work cancelled.
+            E::Cancelled => AppError::ShuttingDown,
+        }
+    }
+}
+
+impl From<shyway_core::BcError> for AppError {
+    fn from(e: shyway_core::BcError) -> Self {
+        AppError::from(shyway_core::RouteError::from(e))
+    }
+}
+
+impl From<shyway_core::Cancelled> for AppError {
+    fn from(_: shyway_core::Cancelled) -> Self {
+        AppError::ShuttingDown
     }
 }

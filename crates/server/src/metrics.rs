@@ -13,7 +13,12 @@
 //! | `shyway_http_request_duration_seconds` | histogram | `method`, `route` |
 //! | `shyway_http_requests_in_flight` | gauge | |
 //! | `shyway_bc_computations_total`, `shyway_bc_computation_seconds` | counter, histogram | |
+//! | `shyway_bc_cancelled_total` | counter | (computations stopped because every request that wanted them had gone) |
+//! | `shyway_bc_refused_total` | counter | (boxes over `max_box_side_m` / `max_bc_nodes`, refused before any work) |
 //! | `shyway_cache_hits_total`, `shyway_cache_misses_total` | counter | `kind` |
+//! | `shyway_cache_bytes`, `shyway_cache_entries` | gauge | `kind` (`betweenness`, `tiles`) |
+//! | `shyway_jobs_running` | gauge | (CPU-bound jobs holding a work slot) |
+//! | `shyway_connections_open`, `shyway_connections_refused_total` | gauge, counter | |
 //! | `shyway_simulations_total`, `shyway_sim_steps_total` | counter | |
 
 use axum::extract::{MatchedPath, Request};
@@ -31,6 +36,13 @@ const BC_TOTAL: &str = "shyway_bc_computations_total";
 const BC_SECONDS: &str = "shyway_bc_computation_seconds";
 const CACHE_HITS: &str = "shyway_cache_hits_total";
 const CACHE_MISSES: &str = "shyway_cache_misses_total";
+const BC_CANCELLED: &str = "shyway_bc_cancelled_total";
+const BC_REFUSED: &str = "shyway_bc_refused_total";
+const CACHE_BYTES: &str = "shyway_cache_bytes";
+const CACHE_ENTRIES: &str = "shyway_cache_entries";
+const JOBS: &str = "shyway_jobs_running";
+const CONNECTIONS: &str = "shyway_connections_open";
+const CONNECTIONS_REFUSED: &str = "shyway_connections_refused_total";
 const SIMULATIONS: &str = "shyway_simulations_total";
 const SIM_STEPS: &str = "shyway_sim_steps_total";
 
@@ -98,16 +110,65 @@ fn describe() {
         Unit::Seconds,
         "Time per betweenness computation"
     );
+    describe_counter!(
+        BC_CANCELLED,
+        "Betweenness computations stopped because every request that wanted them had gone"
+    );
+    describe_counter!(
+        BC_REFUSED,
+        "Boxes refused before any work: over max_box_side_m or max_bc_nodes"
+    );
+    describe_gauge!(CACHE_BYTES, Unit::Bytes, "Bytes held, by cache");
+    describe_gauge!(CACHE_ENTRIES, "Entries held, by cache");
+    describe_gauge!(JOBS, "CPU-bound jobs holding a work slot");
+    describe_gauge!(CONNECTIONS, "Open client connections");
+    describe_counter!(
+        CONNECTIONS_REFUSED,
+        "Connections closed at once because max_connections were open"
+    );
     describe_counter!(CACHE_HITS, "Cache hits, by cache");
     describe_counter!(CACHE_MISSES, "Cache misses, by cache");
     describe_counter!(SIMULATIONS, "Simulations run");
     describe_counter!(SIM_STEPS, "Simulation steps computed");
 }
 
-/// A betweenness computation took `ms` milliseconds.
-pub fn bc_computed(ms: f64) {
-    ::metrics::counter!(BC_TOTAL).increment(1);
-    ::metrics::histogram!(BC_SECONDS).record(ms / 1000.0);
+/// What the betweenness cache did (its observer): counts computations, hits, misses,
+/// cancellations and refusals, and sets the cache's size gauges.
+pub fn bc_event(event: shyway_core::BcEvent, totals: shyway_core::CacheTotals) {
+    use shyway_core::BcEvent;
+    match event {
+        BcEvent::Hit => cache_hit("betweenness"),
+        BcEvent::Computed { ms, .. } => {
+            cache_miss("betweenness");
+            ::metrics::counter!(BC_TOTAL).increment(1);
+            ::metrics::histogram!(BC_SECONDS).record(ms / 1000.0);
+        }
+        BcEvent::Cancelled => ::metrics::counter!(BC_CANCELLED).increment(1),
+        BcEvent::Refused => ::metrics::counter!(BC_REFUSED).increment(1),
+        BcEvent::Evicted { .. } => {}
+    }
+    cache_size("betweenness", totals.entries, totals.bytes);
+}
+
+/// The cache `kind` holds `entries` entries of `bytes` bytes in all.
+pub fn cache_size(kind: &'static str, entries: usize, bytes: usize) {
+    ::metrics::gauge!(CACHE_BYTES, "kind" => kind).set(bytes as f64);
+    ::metrics::gauge!(CACHE_ENTRIES, "kind" => kind).set(entries as f64);
+}
+
+/// `n` CPU-bound jobs hold a work slot now.
+pub fn jobs_running(n: usize) {
+    ::metrics::gauge!(JOBS).set(n as f64);
+}
+
+/// `n` client connections are open now.
+pub fn connections_open(n: usize) {
+    ::metrics::gauge!(CONNECTIONS).set(n as f64);
+}
+
+/// A connection was closed at once: `max_connections` were open.
+pub fn connection_refused() {
+    ::metrics::counter!(CONNECTIONS_REFUSED).increment(1);
 }
 
 /// A lookup in the cache `kind` (for example `"bc"`) was a hit.

@@ -140,26 +140,58 @@ pub async fn etag(req: Request, next: Next) -> Response {
     response
 }
 
-/// Middleware: the bare `405 Method Not Allowed` axum answers for a known path gets the one
-/// JSON error shape (code `MethodNotAllowed`), keeping its `Allow` header.
+/// Middleware: every error the framework answers by itself gets the one JSON error shape:
+/// the bare `405 Method Not Allowed` of a known path (code `MethodNotAllowed`, keeping its
+/// `Allow` header), the `413` of a declared `Content-Length` over `limits.max_body_bytes`
+/// (`PayloadTooLarge`, answered before the body is read), and a static file whose name the
+/// file system refuses (a 404, not an empty 500). Every response gets
+/// `X-Content-Type-Options: nosniff`.
 pub async fn json_errors(req: Request, next: Next) -> Response {
     let method = req.method().clone();
     let path = req.uri().path().to_owned();
     let response = next.run(req).await;
-    if response.status() != StatusCode::METHOD_NOT_ALLOWED
+    let status = response.status();
+    let mut out = if !status.is_client_error() && !status.is_server_error()
         || response.headers().contains_key(header::CONTENT_TYPE)
+            && status != StatusCode::PAYLOAD_TOO_LARGE
     {
-        return response;
-    }
-    let allow = response.headers().get(header::ALLOW).cloned();
-    let body = crate::error::ErrorBody {
-        code: "MethodNotAllowed",
-        message: format!("{path} does not take {method}"),
+        response
+    } else {
+        let allow = response.headers().get(header::ALLOW).cloned();
+        let (status, code, message) = match status {
+            StatusCode::METHOD_NOT_ALLOWED => (
+                status,
+                "MethodNotAllowed",
+                format!("{path} does not take {method}"),
+            ),
+            StatusCode::PAYLOAD_TOO_LARGE => (
+                status,
+                "PayloadTooLarge",
+                "the request body is over the limit (limits.max_body_bytes)".to_string(),
+            ),
+            s if s.is_server_error() && path.starts_with("/static/") => (
+                StatusCode::NOT_FOUND,
+                "NotFound",
+                "no such file".to_string(),
+            ),
+            s if s.is_server_error() => (s, "Internal", "internal error".to_string()),
+            s => (
+                s,
+                "InvalidQuery",
+                s.canonical_reason().unwrap_or("bad request").to_string(),
+            ),
+        };
+        let body = crate::error::ErrorBody { code, message };
+        let mut out = (status, axum::Json(body)).into_response();
+        if let Some(allow) = allow {
+            out.headers_mut().insert(header::ALLOW, allow);
+        }
+        out
     };
-    let mut out = (StatusCode::METHOD_NOT_ALLOWED, axum::Json(body)).into_response();
-    if let Some(allow) = allow {
-        out.headers_mut().insert(header::ALLOW, allow);
-    }
+    out.headers_mut().insert(
+        header::X_CONTENT_TYPE_OPTIONS,
+        HeaderValue::from_static("nosniff"),
+    );
     out
 }
 

@@ -187,14 +187,14 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
             let rs = load(&args.data)?;
             let q = query(vec![("bbox".into(), bbox), ("shade".into(), shade)], &fig)?;
             let (req, shade, opts) = parse_hazard_map(&rs, Some(&q))?;
-            let png = hazard_map_png(&rs, &req, shade, opts)?;
+            let png = hazard_map_png(&rs, &req, shade, opts, &shyway_core::Cancel::never())?;
             write(&fig.out, &png, t0)
         }
         RenderWhat::Route { from, to, fig } => {
             let rs = load(&args.data)?;
             let q = query(vec![("from".into(), from), ("to".into(), to)], &fig)?;
             let (req, opts) = parse_route_figure(&rs, Some(&q))?;
-            let png = route_figure_png(&rs, &req, opts)?;
+            let png = route_figure_png(&rs, &req, opts, &shyway_core::Cancel::never())?;
             write(&fig.out, &png, t0)
         }
         RenderWhat::Tiles {

@@ -2,7 +2,8 @@
 
 use crate::city::City;
 use crate::config::Config;
-use shyway_core::BcCache;
+use crate::work::Work;
+use shyway_core::{BcCache, BcCaps};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -16,6 +17,7 @@ pub struct AppState {
 struct Inner {
     city: City,
     bc_cache: BcCache,
+    work: Work,
     config: Config,
     started: Instant,
     /// Differs between processes, so tags made from a request alone (see
@@ -28,7 +30,16 @@ impl AppState {
     pub fn new(city: City, config: Config) -> Self {
         Self {
             inner: Arc::new(Inner {
-                bc_cache: BcCache::new(config.routing.bc_cache_boxes),
+                bc_cache: BcCache::bounded(
+                    config.routing.bc_cache_boxes,
+                    (config.routing.bc_cache_mb * 1024.0 * 1024.0) as usize,
+                    BcCaps {
+                        max_side_m: config.limits.max_box_side_m,
+                        max_nodes: config.routing.max_bc_nodes,
+                    },
+                )
+                .observe(crate::metrics::bc_event),
+                work: Work::new(config.limits.max_running_jobs),
                 city,
                 config,
                 started: Instant::now(),
@@ -50,6 +61,11 @@ impl AppState {
     /// Betweenness of recently used sub-networks.
     pub fn bc_cache(&self) -> &BcCache {
         &self.inner.bc_cache
+    }
+
+    /// Slots for CPU-bound work and the shutdown token.
+    pub fn work(&self) -> &Work {
+        &self.inner.work
     }
 
     /// The configuration in force.

@@ -54,8 +54,22 @@ async fn metrics_count_requests_per_matched_route() {
     );
     shyway_server::metrics::cache_hit("test");
     shyway_server::metrics::cache_miss("test");
-    shyway_server::metrics::bc_computed(12.5);
-    shyway_server::metrics::sim_steps(40);
+    // The real handlers count what they compute: a hazard layer computes the box's
+    // betweenness (through the cache's observer), a simulation its steps.
+    let c = s.city().graphs["type1"].bbox().center();
+    let bbox = format!(
+        "{},{},{},{}",
+        c.lon - 0.003,
+        c.lat - 0.003,
+        c.lon + 0.003,
+        c.lat + 0.003
+    );
+    let layer = send(s.clone(), get(&format!("/hazard-layer?bbox={bbox}"))).await;
+    assert_eq!(layer.0, StatusCode::OK);
+    assert_eq!(
+        send(s.clone(), get("/simulate?preset=gate")).await.0,
+        StatusCode::OK
+    );
     let (status, headers, body) = send(s, get("/metrics")).await;
     assert_eq!(status, StatusCode::OK);
     assert!(
@@ -80,8 +94,19 @@ async fn metrics_count_requests_per_matched_route() {
     has(r#"shyway_cache_misses_total{kind="test"}"#);
     has("shyway_bc_computations_total");
     has("shyway_bc_computation_seconds_bucket");
-    has("shyway_sim_steps_total");
-    has("shyway_simulations_total");
+    has(r#"shyway_cache_misses_total{kind="betweenness"}"#);
+    has(r#"shyway_cache_bytes{kind="betweenness"}"#);
+    has("shyway_jobs_running");
+    let counter = |name: &str| -> f64 {
+        text.lines()
+            .find(|l| l.starts_with(name))
+            .and_then(|l| l.rsplit(' ').next())
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0.0)
+    };
+    assert!(counter("shyway_sim_steps_total") >= 1.0, "{text}");
+    assert!(counter("shyway_simulations_total") >= 1.0);
+    assert!(counter("shyway_bc_computations_total") >= 1.0);
     has("shyway_http_requests_in_flight");
 }
 

@@ -433,28 +433,28 @@ async fn content_type_and_body_size() {
 }
 
 #[tokio::test]
-async fn limits_answer_413_too_big() {
+async fn limits_answer_400_too_big() {
     let many: Vec<Value> = (0..MAX_AGENTS + 1)
         .map(|i| json!({"position": [i as f64, 0.0], "goal": [i as f64, 10.0]}))
         .collect();
     post(&json!({"agents": many, "steps": 10}))
         .await
-        .error(413, "TooBig");
+        .error(400, "TooBig");
     let mut s = custom_scenario();
     s.as_object_mut().unwrap().remove("max_time_s");
     s["steps"] = json!(MAX_STEPS + 1);
-    post(&s).await.error(413, "TooBig");
+    post(&s).await.error(400, "TooBig");
     s["steps"] = json!(u64::MAX);
-    post(&s).await.error(413, "TooBig");
+    post(&s).await.error(400, "TooBig");
     let mut s = custom_scenario();
     s["max_time_s"] = json!(1e300);
-    post(&s).await.error(413, "TooBig");
+    post(&s).await.error(400, "TooBig");
     get("/simulate?preset=street_low&pedestrians=100000")
         .await
-        .error(413, "TooBig");
+        .error(400, "TooBig");
     get(&format!("/simulate?preset=gate&pedestrians={}", MAX_AGENTS))
         .await
-        .error(413, "TooBig");
+        .error(400, "TooBig");
 }
 
 #[tokio::test]
@@ -477,7 +477,7 @@ async fn a_wall_time_overrun_is_an_error_not_a_hang() {
             .unwrap(),
     )
     .await;
-    a.error(413, "TooBig");
+    a.error(400, "TooBig");
     let msg = a.json()["message"].as_str().unwrap().to_string();
     assert!(msg.contains("wall time"), "{msg}");
     assert!(t0.elapsed() < Duration::from_secs(20), "{:?}", t0.elapsed());
@@ -661,4 +661,32 @@ fn cli_sweep_prints_a_table_3_like_table() {
     );
     assert_eq!(std::fs::read_to_string(&table).unwrap(), stdout);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue 14's crash: two agents starting on the same point answered 500 (a NaN reached a
+/// `clamp` in the metrics). Both models now run it and push the two apart.
+#[tokio::test]
+async fn coincident_agents_run_in_both_models() {
+    for model in ["paper", "pysocialforce"] {
+        let s = json!({
+            "model": model,
+            "agents": [
+                {"position": [0, 0], "goal": [10, 0]},
+                {"position": [0, 0], "goal": [-10, 0]}
+            ],
+            "steps": 1
+        });
+        let a = post(&s).await;
+        assert_eq!(
+            a.status,
+            StatusCode::OK,
+            "{model}: {}",
+            String::from_utf8_lossy(&a.body)
+        );
+        let body = a.json();
+        assert!(
+            !String::from_utf8_lossy(&a.body).contains("NaN"),
+            "{model}: {body}"
+        );
+    }
 }

@@ -70,6 +70,12 @@ pub enum SimError {
         /// Steps completed before stopping.
         steps_done: u64,
     },
+    /// The run was cancelled (its request timed out or the service is shutting down).
+    #[error("cancelled after {steps_done} steps")]
+    Cancelled {
+        /// Steps completed before stopping.
+        steps_done: u64,
+    },
     /// More distinct kinds in one scenario than the metrics support.
     #[error("{0} distinct kinds in one scenario, at most {max} are supported", max = crate::MAX_KINDS)]
     TooManyKinds(usize),

@@ -75,7 +75,8 @@ pub use scenario::{
     AgentSpec, DEFAULT_CUTOFF_M, DEFAULT_DT_PAPER, Limits, Model, NeighbourMode, Neighbours,
     ObstacleOrder, Scenario, Section,
 };
-pub use sim::{Simulation, run};
+pub use shyway_cancel::Cancel;
+pub use sim::{Simulation, run, run_until};
 pub use sweep::{SweepRow, SweepSpec, sweep};
 pub use types::{AgentType, Factors, builtin_types};
 

@@ -47,6 +47,8 @@ pub struct Outcome {
     pub metrics: Metrics,
     /// Whether trajectories were recorded.
     pub recorded: bool,
+    /// Time steps computed.
+    pub steps: u64,
 }
 
 /// WGS84 semi-major axis, m.

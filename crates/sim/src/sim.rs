@@ -1,5 +1,6 @@
 //! The simulation loop.
 
+use shyway_cancel::Cancel;
 use std::time::Instant;
 
 use rand::{Rng, SeedableRng};
@@ -849,6 +850,7 @@ impl Simulation {
                 arrival_s: self.arrival[i],
             })
             .collect();
+        let steps = self.steps_done();
         Outcome {
             model: self.model,
             dt,
@@ -861,6 +863,7 @@ impl Simulation {
             cutoff_m: self.r.cutoff,
             metrics,
             recorded: self.record,
+            steps,
         }
     }
 }
@@ -876,6 +879,12 @@ fn gauss_pair(rng: &mut ChaCha8Rng) -> (f64, f64) {
 
 /// Run a scenario to the end, within `limits`.
 pub fn run(s: &Scenario, limits: &Limits) -> Result<Outcome> {
+    run_until(s, limits, &Cancel::never())
+}
+
+/// [`run`] that stops with [`SimError::Cancelled`] soon after `cancel` is cancelled
+/// (checked between steps, like the wall time).
+pub fn run_until(s: &Scenario, limits: &Limits, cancel: &Cancel) -> Result<Outcome> {
     let start = Instant::now();
     let mut sim = Simulation::new(s, limits)?;
     let groups: Vec<Option<u32>> = s.agents.iter().map(|a| a.group).collect();
@@ -883,6 +892,11 @@ pub fn run(s: &Scenario, limits: &Limits) -> Result<Outcome> {
         if start.elapsed() > limits.max_wall_time {
             return Err(SimError::WallTimeExceeded {
                 limit_ms: limits.max_wall_time.as_millis(),
+                steps_done: sim.steps_done(),
+            });
+        }
+        if cancel.is_cancelled() {
+            return Err(SimError::Cancelled {
                 steps_done: sim.steps_done(),
             });
         }

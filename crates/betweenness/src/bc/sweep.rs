@@ -35,6 +35,7 @@ use super::{PairGraph, Scratch, Strategy, add_chains, keep_if, sum_over_chunks};
 use crate::fold::Folding;
 use crate::heap::RadixHeap;
 use crate::hierarchy::Hierarchy;
+use shyway_cancel::{Cancel, Cancelled};
 
 /// An arc going down in rank, by sweep positions (16 bytes: the passes
 /// stream these).
@@ -460,14 +461,15 @@ pub(super) fn raw_sums_swept(
     g: &PairGraph,
     fold: &Folding,
     strategy: Strategy,
-) -> ((Vec<f64>, Vec<f64>), SweepStats) {
+    cancel: &Cancel,
+) -> Result<((Vec<f64>, Vec<f64>), SweepStats), Cancelled> {
     let mut stats = SweepStats {
         groups: fold.groups(),
         ..SweepStats::default()
     };
     if g.n < 2 || ties_common(g, strategy) {
         stats.skipped = true;
-        return (super::raw_sums_folded(g, fold, strategy), stats);
+        return Ok((super::raw_sums_folded(g, fold, strategy, cancel)?, stats));
     }
     let sw = Sweep::new(g);
     let swept = AtomicUsize::new(0);
@@ -475,6 +477,7 @@ pub(super) fn raw_sums_swept(
     let sums = sum_over_chunks(
         g,
         fold.groups(),
+        cancel,
         || {
             (
                 Scratch::new(g.n, g.fwd.len(), strategy),
@@ -485,6 +488,9 @@ pub(super) fn raw_sums_swept(
             let (mut tried, mut ties) = (0, 0);
             let mut next = range.start;
             while next < range.end {
+                if cancel.is_cancelled() {
+                    return;
+                }
                 if ties >= GIVE_UP_AFTER && ties * 2 > tried {
                     scratch.run_group(g, strategy, fold, next, pair_acc, node_acc);
                     next += 1;
@@ -507,7 +513,7 @@ pub(super) fn raw_sums_swept(
     );
     stats.tied = tied.into_inner();
     stats.swept = swept.into_inner() - stats.tied;
-    (sums, stats)
+    Ok((sums?, stats))
 }
 
 #[cfg(test)]

@@ -13,9 +13,9 @@ use crate::routes::tiles::{Png, RenderState, hazard_layer_for, png_response};
 use axum::extract::{RawQuery, State};
 use axum::http::HeaderMap;
 use axum::response::Response;
-use shyway_core::route::{RoutePath, score_edges};
+use shyway_core::route::{RoutePath, score_edges_until};
 use shyway_core::subnet::SquareBox;
-use shyway_core::{BcMode, LonLat, StreetGraph};
+use shyway_core::{BcMode, Cancel, LonLat, StreetGraph};
 use shyway_render::figure::{Figure, RouteComparison, route_comparison};
 use shyway_render::{EdgeValues, FigureOptions};
 
@@ -55,10 +55,11 @@ fn figure_options(p: &mut Params, default_title: String) -> Result<FigureOptions
     })
 }
 
-async fn blocking(f: impl FnOnce() -> Result<Vec<u8>> + Send + 'static) -> Result<Png> {
-    let bytes = tokio::task::spawn_blocking(f)
-        .await
-        .map_err(|e| AppError::Internal(format!("figure task failed: {e}")))??;
+async fn blocking(
+    rs: &RenderState,
+    f: impl FnOnce(&Cancel) -> Result<Vec<u8>> + Send + 'static,
+) -> Result<Png> {
+    let bytes = rs.app.work().run("figure", f).await?;
     Ok(Png::new(bytes))
 }
 
@@ -101,6 +102,7 @@ pub fn hazard_map_png(
     req: &LayerRequest,
     shade: Shade,
     mut opts: FigureOptions,
+    cancel: &Cancel,
 ) -> Result<Vec<u8>> {
     let graph = profile_graph(&rs.app, &req.profile)?;
     let base = rs.base(&req.profile)?;
@@ -109,8 +111,11 @@ pub fn hazard_map_png(
     let mut sub_info = None;
     if shade != Shade::None {
         let square = SquareBox::from_bbox(req.bbox);
-        let (sub, _) = rs.app.bc_cache().get(&graph, square, BcMode::Exact);
-        let scores = score_edges(&graph, &sub, zones, &req.params, None);
+        let (sub, _) = rs
+            .app
+            .bc_cache()
+            .get_until(&graph, square, BcMode::Exact, cancel)?;
+        let scores = score_edges_until(&graph, &sub, zones, &req.params, None, cancel)?;
         let values = sub.net.edges.iter().enumerate().map(|(i, &e)| {
             let v = if shade == Shade::Bc {
                 scores.bc[i]
@@ -157,7 +162,11 @@ pub async fn hazard_layer_png(
     headers: HeaderMap,
 ) -> Result<Response> {
     let (req, shade, opts) = parse_hazard_map(&rs, q.as_deref())?;
-    let png = blocking(move || hazard_map_png(&rs, &req, shade, opts)).await?;
+    let rs2 = rs.clone();
+    let png = blocking(&rs, move |cancel| {
+        hazard_map_png(&rs2, &req, shade, opts, cancel)
+    })
+    .await?;
     Ok(png_response(&png, &headers))
 }
 
@@ -187,8 +196,9 @@ pub fn route_figure_png(
     rs: &RenderState,
     req: &RouteRequest,
     opts: FigureOptions,
+    cancel: &Cancel,
 ) -> Result<Vec<u8>> {
-    let (o, _stop, graph) = run(&rs.app, req)?;
+    let (o, _stop, graph) = run(&rs.app, req, cancel)?;
     let base = rs.base(&req.profile)?;
     let zones = req
         .zones
@@ -244,6 +254,10 @@ pub async fn route_png(
     headers: HeaderMap,
 ) -> Result<Response> {
     let (req, opts) = parse_route_figure(&rs, q.as_deref())?;
-    let png = blocking(move || route_figure_png(&rs, &req, opts)).await?;
+    let rs2 = rs.clone();
+    let png = blocking(&rs, move |cancel| {
+        route_figure_png(&rs2, &req, opts, cancel)
+    })
+    .await?;
     Ok(png_response(&png, &headers))
 }

@@ -13,10 +13,10 @@ use axum::http::HeaderMap;
 use axum::response::{IntoResponse, Response};
 use serde_json::{Value, json};
 use shyway_core::geometry::{LocalFrame, haversine_m};
-use shyway_core::route::{SubnetBc, score_edges};
+use shyway_core::route::{SubnetBc, score_edges_until};
 use shyway_core::subnet::SquareBox;
 use shyway_core::zones::{ZoneKind, ZoneShape, Zones};
-use shyway_core::{BBox, BcMode, HazardParams, LonLat, StreetGraph};
+use shyway_core::{BBox, BcMode, Cancel, HazardParams, LonLat, StreetGraph};
 use std::sync::Arc;
 
 /// A parsed hazard-layer request.
@@ -73,13 +73,19 @@ impl LayerRequest {
     }
 }
 
-/// Computes the layer (CPU-bound).
-pub fn layer(state: &AppState, req: &LayerRequest) -> Result<(Arc<SubnetBc>, Value)> {
+/// Computes the layer (CPU-bound); stops soon after `cancel` is cancelled.
+pub fn layer(
+    state: &AppState,
+    req: &LayerRequest,
+    cancel: &Cancel,
+) -> Result<(Arc<SubnetBc>, Value)> {
     let graph = profile_graph(state, &req.profile)?;
     let square = SquareBox::from_bbox(req.bbox);
-    let (sub, cached) = state.bc_cache().get(&graph, square, BcMode::Exact);
+    let (sub, cached) = state
+        .bc_cache()
+        .get_until(&graph, square, BcMode::Exact, cancel)?;
     let zones = &state.city().zones;
-    let scores = score_edges(&graph, &sub, zones, &req.params, None);
+    let scores = score_edges_until(&graph, &sub, zones, &req.params, None, cancel)?;
     let mut features = Vec::with_capacity(sub.net.edge_count() + 64);
     for (i, &e) in sub.net.edges.iter().enumerate() {
         let edge = graph.edge(e);
@@ -216,8 +222,11 @@ pub async fn get_hazard_layer(
     if let Some(unchanged) = not_modified(&headers, &tag) {
         return Ok(unchanged);
     }
-    let body = tokio::task::spawn_blocking(move || layer(&state, &req).map(|(_, v)| v))
-        .await
-        .map_err(|e| AppError::Internal(format!("hazard-layer task failed: {e}")))??;
+    let work = state.work().clone();
+    let body = work
+        .run("hazard-layer", move |cancel| {
+            layer(&state, &req, cancel).map(|(_, v)| v)
+        })
+        .await?;
     Ok(with_tag(Json(body).into_response(), &tag))
 }

@@ -34,7 +34,10 @@ pub async fn health(State(state): State<AppState>) -> Json<Value> {
         "status": "ok",
         "version": env!("CARGO_PKG_VERSION"),
         "city": city.name,
-        "map": city.map_label,
+        // The file name only: a deployment's paths are nobody's business.
+        "map": std::path::Path::new(&city.map_label)
+            .file_name()
+            .map_or(city.map_label.as_str(), |n| n.to_str().unwrap_or("map")),
         "graphs": graphs,
         "zones": {
             "source": zones.source,

@@ -16,7 +16,7 @@ use shyway_core::route::{ChargingStop, Exposure, RoutePath};
 use shyway_core::usage::UsageDensity;
 use shyway_core::zones::{ZoneSource, Zones};
 use shyway_core::{
-    BcMode, HazardParams, LonLat, RouteError, RouteOutcome, RouteQuery, StreetGraph,
+    BcMode, Cancel, HazardParams, LonLat, RouteError, RouteOutcome, RouteQuery, StreetGraph,
 };
 use std::sync::Arc;
 
@@ -149,11 +149,13 @@ pub fn profile_graph(state: &AppState, name: &str) -> Result<Arc<StreetGraph>> {
     })
 }
 
-/// Runs a parsed request (CPU-bound: call it off the async executor). With a battery
+/// Runs a parsed request (CPU-bound: call it off the async executor, see
+/// [`crate::work::Work::run`]); stops soon after `cancel` is cancelled. With a battery
 /// range the answer may carry a charging stop.
 pub fn run(
     state: &AppState,
     req: &RouteRequest,
+    cancel: &Cancel,
 ) -> Result<(RouteOutcome, Option<ChargingStop>, Arc<StreetGraph>)> {
     let graph = profile_graph(state, &req.profile)?;
     let zones = req
@@ -173,18 +175,12 @@ pub fn run(
     };
     match req.battery_range_m {
         None => {
-            let outcome = shyway_core::route(&graph, state.bc_cache(), &q).map_err(route_error)?;
-            if outcome.bc_cached {
-                crate::metrics::cache_hit("betweenness");
-            } else {
-                crate::metrics::cache_miss("betweenness");
-                crate::metrics::bc_computed(outcome.timings.bc_ms);
-            }
+            let outcome = shyway_core::route_until(&graph, state.bc_cache(), &q, cancel)?;
             Ok((outcome, None, graph))
         }
         Some(range) => {
-            let b = shyway_core::route_with_battery(&graph, state.bc_cache(), &q, range)
-                .map_err(route_error)?;
+            let b =
+                shyway_core::route_with_battery_until(&graph, state.bc_cache(), &q, range, cancel)?;
             Ok((b.direct, b.stop, graph))
         }
     }
@@ -192,13 +188,7 @@ pub fn run(
 
 /// Maps routing errors to the API's codes.
 pub fn route_error(e: RouteError) -> AppError {
-    match e {
-        RouteError::TooFar { .. } => AppError::NoSegment(e.to_string()),
-        RouteError::NoRoute { .. } | RouteError::OutOfRange { .. } => {
-            AppError::NoRoute(e.to_string())
-        }
-        RouteError::SamePoint(_) | RouteError::Invalid(_) => AppError::InvalidValue(e.to_string()),
-    }
+    AppError::from(e)
 }
 
 fn path_geometry(graph: &StreetGraph, path: &RoutePath) -> Vec<[f64; 2]> {
@@ -320,16 +310,17 @@ pub fn outcome_geojson(
 }
 
 async fn answer(state: AppState, req: RouteRequest) -> Result<Json<Value>> {
-    let body = tokio::task::spawn_blocking(move || {
-        let (o, stop, graph) = run(&state, &req)?;
-        let source = match &req.zones {
-            Some(z) => z.source.clone(),
-            None => state.city().zones.source.clone(),
-        };
-        Ok::<_, AppError>(outcome_geojson(&req, &o, stop.as_ref(), &graph, &source))
-    })
-    .await
-    .map_err(|e| AppError::Internal(format!("route task failed: {e}")))??;
+    let work = state.work().clone();
+    let body = work
+        .run("route", move |cancel| {
+            let (o, stop, graph) = run(&state, &req, cancel)?;
+            let source = match &req.zones {
+                Some(z) => z.source.clone(),
+                None => state.city().zones.source.clone(),
+            };
+            Ok(outcome_geojson(&req, &o, stop.as_ref(), &graph, &source))
+        })
+        .await?;
     Ok(Json(body))
 }
 

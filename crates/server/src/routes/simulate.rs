@@ -8,17 +8,17 @@
 //!
 //! The answer is the GeoJSON FeatureCollection of [`shyway_sim::Outcome::to_geojson`]
 //! (`application/geo+json`) or the Fig. 6-style PNG of
-//! [`shyway_sim::render::trajectories_png`]. Runs go to `spawn_blocking`, bounded by the
+//! [`shyway_sim::render::trajectories_png`]. Runs go to [`crate::work::Work::run`], bounded by the
 //! `[limits]` of the configuration (agents, steps, samples, wall time). Every failure has the
-//! JSON shape of [`AppError`]; limits answer 413 with code `TooBig`.
+//! JSON shape of [`AppError`]; limits answer 400 with code `TooBig`, as everywhere.
 
 use crate::error::AppError;
 use crate::state::AppState;
 use axum::body::{Body, Bytes, HttpBody};
 use axum::extract::rejection::QueryRejection;
 use axum::extract::{Query, State};
-use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
-use axum::response::{IntoResponse, Response};
+use axum::http::{HeaderMap, HeaderValue, header};
+use axum::response::Response;
 use serde::Deserialize;
 use shyway_sim::presets::{self, PresetOptions};
 use shyway_sim::{Limits, Model, Scenario, SimError};
@@ -32,33 +32,9 @@ pub const MAX_PNG_SIDE: u32 = 4000;
 /// PMD kinds a preset may be asked for.
 pub const PMD_TYPES: &[&str] = &["type1", "type2"];
 
-/// A `/simulate` failure: an [`AppError`], except that `TooBig` answers 413 here (a scenario
-/// over the limits is a request entity that is too large), not the 400 of a too-large box.
-#[derive(Debug)]
-pub struct SimulateError(pub AppError);
-
-impl From<AppError> for SimulateError {
-    fn from(e: AppError) -> Self {
-        SimulateError(e)
-    }
-}
-
-impl From<SimError> for SimulateError {
-    fn from(e: SimError) -> Self {
-        SimulateError(sim_error(e))
-    }
-}
-
-impl IntoResponse for SimulateError {
-    fn into_response(self) -> Response {
-        let too_big = matches!(self.0, AppError::TooBig(_));
-        let mut r = self.0.into_response();
-        if too_big {
-            *r.status_mut() = StatusCode::PAYLOAD_TOO_LARGE;
-        }
-        r
-    }
-}
+/// A `/simulate` failure: the service's one error type (`TooBig` is 400 here as on every
+/// endpoint; 413 is kept for a body over `limits.max_body_bytes`).
+pub type SimulateError = AppError;
 
 /// The one mapping of simulation errors to client errors.
 pub fn sim_error(e: SimError) -> AppError {
@@ -68,6 +44,7 @@ pub fn sim_error(e: SimError) -> AppError {
         | SimError::TooManySteps { .. }
         | SimError::TooManySamples { .. }
         | SimError::WallTimeExceeded { .. } => AppError::TooBig(msg),
+        SimError::Cancelled { .. } => AppError::ShuttingDown,
         SimError::NotFinite { .. }
         | SimError::NoAgents
         | SimError::UnknownKind { .. }
@@ -298,8 +275,14 @@ impl PresetRequest {
 }
 
 /// Runs a scenario and renders the answer; blocking, call off the executor.
-pub fn run_blocking(s: &Scenario, limits: &Limits, format: Format) -> Result<Response, AppError> {
-    let out = shyway_sim::run(s, limits).map_err(sim_error)?;
+pub fn run_blocking(
+    s: &Scenario,
+    limits: &Limits,
+    format: Format,
+    cancel: &shyway_core::Cancel,
+) -> Result<Response, AppError> {
+    let out = shyway_sim::run_until(s, limits, cancel).map_err(sim_error)?;
+    crate::metrics::sim_steps(out.steps);
     let (bytes, content_type) = match format {
         Format::GeoJson => (
             serde_json::to_vec(&out.to_geojson()).map_err(|e| AppError::Internal(e.to_string()))?,
@@ -316,14 +299,11 @@ pub fn run_blocking(s: &Scenario, limits: &Limits, format: Format) -> Result<Res
     Ok(r)
 }
 
-async fn off_executor<F>(f: F) -> Result<Response, SimulateError>
+async fn off_executor<F>(state: &AppState, f: F) -> Result<Response, SimulateError>
 where
-    F: FnOnce() -> Result<Response, AppError> + Send + 'static,
+    F: FnOnce(&shyway_core::Cancel) -> Result<Response, AppError> + Send + 'static,
 {
-    match tokio::task::spawn_blocking(f).await {
-        Ok(r) => Ok(r?),
-        Err(e) => Err(AppError::Internal(format!("simulation task failed: {e}")).into()),
-    }
+    Ok(state.work().run("simulation", f).await?)
 }
 
 async fn preset_response(
@@ -334,9 +314,9 @@ async fn preset_response(
     let limits = limits_of(&state.config().limits);
     let format = format_of(q.format.as_deref(), q.width, q.height, png_path)?;
     let req = PresetRequest::from_query(&q, &limits)?;
-    off_executor(move || {
+    off_executor(&state, move |cancel| {
         let s = req.build().map_err(sim_error)?;
-        run_blocking(&s, &limits, format)
+        run_blocking(&s, &limits, format, cancel)
     })
     .await
 }
@@ -388,8 +368,17 @@ async fn read_body(headers: &HeaderMap, body: Body, max: usize) -> Result<Bytes,
     let mut body = body;
     let mut buf: Vec<u8> = Vec::new();
     while let Some(frame) = std::future::poll_fn(|cx| Pin::new(&mut body).poll_frame(cx)).await {
-        let frame = frame
-            .map_err(|e| AppError::InvalidQuery(format!("could not read the request body: {e}")))?;
+        let frame = frame.map_err(|e| {
+            // The body limit layer's own error: the same 413 as a body counted here.
+            let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(&e);
+            while let Some(c) = cause {
+                if c.is::<http_body_util::LengthLimitError>() {
+                    return too_large();
+                }
+                cause = c.source();
+            }
+            AppError::InvalidQuery(format!("could not read the request body: {e}"))
+        })?;
         if let Ok(data) = frame.into_data() {
             if buf.len() + data.len() > max {
                 return Err(too_large());
@@ -432,9 +421,9 @@ pub async fn post_simulate(
     let cfg = &state.config().limits;
     let limits = limits_of(cfg);
     let bytes = read_body(&headers, body, cfg.max_body_bytes).await?;
-    off_executor(move || {
+    off_executor(&state, move |cancel| {
         let s = parse_scenario(&bytes)?;
-        run_blocking(&s, &limits, format)
+        run_blocking(&s, &limits, format, cancel)
     })
     .await
 }

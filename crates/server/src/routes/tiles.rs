@@ -87,12 +87,15 @@ impl RenderState {
             .keys()
             .map(|k| (k.clone(), OnceLock::new()))
             .collect();
+        let tile_bytes = (app.config().routing.tile_cache_mb * 1024.0 * 1024.0) as usize;
         RenderState {
             app,
             inner: Arc::new(Inner {
                 base,
                 hazard: OnceLock::new(),
-                cache: TileCache::new(TILE_CACHE_ENTRIES),
+                cache: TileCache::with_budget(TILE_CACHE_ENTRIES, tile_bytes, |p: &Png| {
+                    p.bytes.len() + p.etag.len() + 64
+                }),
                 empty: Png::new(empty_tile_png().to_vec()),
             }),
         }
@@ -217,19 +220,23 @@ async fn tile(
         None => {
             let rs2 = rs.clone();
             let profile = key.1.clone();
-            let bytes = tokio::task::spawn_blocking(move || -> Result<Vec<u8>> {
-                Ok(match layer {
-                    Layer::Base => render_base_png(&*rs2.base(&profile)?, id),
-                    Layer::Hazard => render_hazard_png(&rs2.hazard(), id),
+            let work = rs.app.work().clone();
+            let bytes = work
+                .run("tile", move |_| -> Result<Vec<u8>> {
+                    // One tile is a few milliseconds: not worth checking for cancellation.
+                    Ok(match layer {
+                        Layer::Base => render_base_png(&*rs2.base(&profile)?, id),
+                        Layer::Hazard => render_hazard_png(&rs2.hazard(), id),
+                    })
                 })
-            })
-            .await
-            .map_err(|e| AppError::Internal(format!("tile task failed: {e}")))??;
+                .await?;
             if bytes == empty_tile_png() {
                 rs.inner.empty.clone()
             } else {
                 let png = Png::new(bytes);
                 rs.inner.cache.put(key, png.clone());
+                let c = &rs.inner.cache;
+                crate::metrics::cache_size("tiles", c.len(), c.bytes());
                 png
             }
         }
