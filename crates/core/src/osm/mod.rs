@@ -1,8 +1,9 @@
 //! Reading OpenStreetMap `.osm.pbf` data from any byte stream.
 //!
 //! [`read_pbf`] keeps what routing and the hazard model need (highway ways with their tags,
-//! the coordinates of every node, and features that mark shared spaces); [`crate::build`]
-//! turns that into a [`crate::StreetGraph`] per profile.
+//! the coordinates of every node, features that mark shared spaces, and the tagged nodes and
+//! ways that zones derived from the map read: traffic signals, crossings, mini-roundabouts,
+//! charging stations); [`crate::build`] turns that into a [`crate::StreetGraph`] per profile.
 
 use crate::geometry::LonLat;
 use crate::ids::{OsmNodeId, OsmWayId};
@@ -50,6 +51,26 @@ impl TagLookup for OsmWay {
     }
 }
 
+/// One tagged OSM node kept for zones derived from the map (signals, crossings, chargers).
+#[derive(Debug, Clone)]
+pub struct OsmNode {
+    /// The node's OSM id.
+    pub id: OsmNodeId,
+    /// Its position.
+    pub pos: LonLat,
+    /// All tags of the node, sorted by key.
+    pub tags: Vec<(String, String)>,
+}
+
+impl TagLookup for OsmNode {
+    fn tag(&self, key: &str) -> Option<&str> {
+        self.tags
+            .binary_search_by(|(k, _)| k.as_str().cmp(key))
+            .ok()
+            .map(|i| self.tags[i].1.as_str())
+    }
+}
+
 /// What the map itself marks as a shared space (pedestrian areas, squares, markets).
 #[derive(Debug, Clone)]
 pub struct MapFeature {
@@ -63,6 +84,9 @@ pub struct MapFeature {
     pub outline: Vec<OsmNodeId>,
     /// Position of node features.
     pub point: Option<LonLat>,
+    /// Whether a closed outline is an area (`area=yes`, a square, a market, `area:highway`)
+    /// rather than a ring-shaped street.
+    pub area: bool,
 }
 
 /// The parts of an extract Shyway uses.
@@ -74,6 +98,11 @@ pub struct OsmData {
     pub ways: Vec<OsmWay>,
     /// Shared-space features found in the map (for zones derived from the map).
     pub shared_space_features: Vec<MapFeature>,
+    /// Tagged nodes that zones derived from the map read ([`zone_node`]), sorted by id.
+    pub zone_nodes: Vec<OsmNode>,
+    /// Ways other than highways that zones derived from the map read (charging stations
+    /// mapped as outlines), sorted by id.
+    pub zone_ways: Vec<OsmWay>,
     /// Number of ways of any kind in the file.
     pub total_ways: usize,
 }
@@ -94,6 +123,25 @@ fn shared_space_reason(tags: &dyn TagLookup) -> Option<String> {
         }
     }
     None
+}
+
+/// Whether a node's tags matter to zones derived from the map: traffic signals, crossings,
+/// mini-roundabouts and charging stations.
+pub fn zone_node(tags: &dyn TagLookup) -> bool {
+    matches!(
+        tags.tag("highway"),
+        Some("traffic_signals" | "crossing" | "mini_roundabout")
+    ) || tags.tag("crossing").is_some()
+        || charging_tag(tags)
+}
+
+/// Whether an object is tagged as a charging station (`amenity=charging_station`, or the
+/// rarer `amenity=bicycle_charging` / `amenity=bicycle_charging_station`).
+pub fn charging_tag(tags: &dyn TagLookup) -> bool {
+    matches!(
+        tags.tag("amenity"),
+        Some("charging_station" | "bicycle_charging" | "bicycle_charging_station")
+    )
 }
 
 /// Reads an OSM PBF stream. Ways referencing nodes absent from the file are kept; the
@@ -130,6 +178,8 @@ pub fn read_pbf(reader: impl Read + Send) -> Result<OsmData> {
         data.nodes.extend(part.nodes);
         data.ways.extend(part.ways);
         data.shared_space_features.extend(part.features);
+        data.zone_nodes.extend(part.zone_nodes);
+        data.zone_ways.extend(part.zone_ways);
         data.total_ways += part.total_ways;
     }
     if data.ways.is_empty() {
@@ -141,6 +191,8 @@ pub fn read_pbf(reader: impl Read + Send) -> Result<OsmData> {
     data.ways.sort_by_key(|w| w.id);
     data.shared_space_features
         .sort_by(|a, b| a.source.cmp(&b.source));
+    data.zone_nodes.sort_by_key(|n| n.id);
+    data.zone_ways.sort_by_key(|w| w.id);
     Ok(data)
 }
 
@@ -165,7 +217,23 @@ struct Partial {
     nodes: Vec<(OsmNodeId, LonLat)>,
     ways: Vec<OsmWay>,
     features: Vec<MapFeature>,
+    zone_nodes: Vec<OsmNode>,
+    zone_ways: Vec<OsmWay>,
     total_ways: usize,
+}
+
+fn sorted_tags(tags: &osmpbfreader::Tags) -> Vec<(String, String)> {
+    let mut tags: Vec<(String, String)> = tags
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    tags.sort();
+    tags
+}
+
+/// Whether a shared-space outline is an area rather than a ring-shaped street.
+fn is_area(tags: &dyn TagLookup, reason: &str) -> bool {
+    reason != "highway=pedestrian" || tags.tag("area") == Some("yes")
 }
 
 fn decode_blob(blob: &osmpbfreader::fileformat::Blob) -> Result<Partial> {
@@ -201,6 +269,14 @@ fn absorb(data: &mut Partial, obj: osmpbfreader::OsmObj) {
                     name: n.tags.tag("name").map(String::from),
                     outline: Vec::new(),
                     point: Some(pos),
+                    area: false,
+                });
+            }
+            if !n.tags.is_empty() && zone_node(&n.tags) {
+                data.zone_nodes.push(OsmNode {
+                    id,
+                    pos,
+                    tags: sorted_tags(&n.tags),
                 });
             }
             data.nodes.push((id, pos));
@@ -212,6 +288,7 @@ fn absorb(data: &mut Partial, obj: osmpbfreader::OsmObj) {
                 // Pedestrian streets are routable too: they are both a way and a zone.
                 data.features.push(MapFeature {
                     source: format!("way/{}", w.id.0),
+                    area: is_area(&w.tags, &reason),
                     reason,
                     name: w.tags.tag("name").map(String::from),
                     outline: nodes.clone(),
@@ -219,16 +296,16 @@ fn absorb(data: &mut Partial, obj: osmpbfreader::OsmObj) {
                 });
             }
             if w.tags.tag("highway").is_some() {
-                let mut tags: Vec<(String, String)> = w
-                    .tags
-                    .iter()
-                    .map(|(k, v)| (k.to_string(), v.to_string()))
-                    .collect();
-                tags.sort();
                 data.ways.push(OsmWay {
                     id: OsmWayId(w.id.0),
                     nodes,
-                    tags,
+                    tags: sorted_tags(&w.tags),
+                });
+            } else if charging_tag(&w.tags) {
+                data.zone_ways.push(OsmWay {
+                    id: OsmWayId(w.id.0),
+                    nodes,
+                    tags: sorted_tags(&w.tags),
                 });
             }
         }
