@@ -17,6 +17,7 @@ pub mod geometry;
 pub mod graph;
 pub mod hazard;
 pub mod ids;
+pub mod mapzones;
 pub mod osm;
 pub mod profile;
 pub mod route;
@@ -30,6 +31,7 @@ pub use geometry::{BBox, LocalFrame, LonLat};
 pub use graph::{Edge, ImportReport, Node, StreetGraph};
 pub use hazard::{HazardParams, Penalty};
 pub use ids::{EdgeIx, NodeIx, OsmNodeId, OsmWayId};
+pub use mapzones::MapZonesReport;
 pub use osm::{OsmData, OsmError, read_pbf};
 pub use profile::Profile;
 pub use route::{

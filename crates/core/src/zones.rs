@@ -2,8 +2,10 @@
 //!
 //! Input is a GeoJSON FeatureCollection whose features carry `properties.kind`:
 //! `shared_space` (a zone centre, or a Polygon zone: meso-unavailability),
-//! `intersection` (micro-unavailability) or `charging_station`. Without a zones file the
-//! zones can be derived from the map's own tags ([`zones_from_map`]).
+//! `intersection` (micro-unavailability) or `charging_station`, and optionally `name`; other
+//! properties are ignored. Without a zones file the zones can be derived from the map's own
+//! tags ([`zones_from_map`], rules in [`crate::mapzones`]); [`Zones::to_geojson`] writes
+//! them back in the format read here, so that an office can edit and reload them.
 
 use crate::geometry::{BBox, LonLat};
 use crate::osm::OsmData;
@@ -89,6 +91,9 @@ pub struct Zones {
     pub zones: Vec<Zone>,
     /// Their origin.
     pub source: ZoneSource,
+    /// For zones derived from the map: which tags produced how many.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub report: Option<crate::mapzones::MapZonesReport>,
 }
 
 /// Largest number of features a zones document may hold.
@@ -124,6 +129,7 @@ impl Zones {
         Self {
             zones: Vec::new(),
             source,
+            report: None,
         }
     }
 
@@ -224,7 +230,47 @@ impl Zones {
             };
             zones.push(Zone { kind, name, shape });
         }
-        Ok(Self { zones, source })
+        Ok(Self {
+            zones,
+            source,
+            report: None,
+        })
+    }
+
+    /// Writes the zones as a GeoJSON FeatureCollection that [`Zones::from_geojson`] reads
+    /// back to the same zones: `properties.kind`, `name` when given, and for zones derived
+    /// from the map the tag that produced each (`properties.tag`, ignored by the reader).
+    pub fn to_geojson(&self) -> serde_json::Value {
+        use serde_json::json;
+        let pos = |p: &LonLat| json!([p.lon, p.lat]);
+        let tags = self.report.as_ref().map(|r| &r.zone_tags);
+        let features: Vec<serde_json::Value> = self
+            .zones
+            .iter()
+            .enumerate()
+            .map(|(i, z)| {
+                let mut props = serde_json::Map::new();
+                props.insert("kind".into(), json!(z.kind));
+                if let Some(name) = &z.name {
+                    props.insert("name".into(), json!(name));
+                }
+                if let Some(tag) = tags.and_then(|t| t.get(i)) {
+                    props.insert("tag".into(), json!(tag));
+                }
+                let geometry = match &z.shape {
+                    ZoneShape::Point(p) => json!({"type": "Point", "coordinates": pos(p)}),
+                    ZoneShape::Polygon(rings) => json!({
+                        "type": "Polygon",
+                        "coordinates": rings
+                            .iter()
+                            .map(|r| r.iter().map(pos).collect::<Vec<_>>())
+                            .collect::<Vec<_>>(),
+                    }),
+                };
+                json!({"type": "Feature", "properties": props, "geometry": geometry})
+            })
+            .collect();
+        json!({"type": "FeatureCollection", "features": features})
     }
 
     /// A hash of what the hazard scores read (kinds and geometry, not names or source),
@@ -280,46 +326,11 @@ impl Zones {
     }
 }
 
-/// Shared spaces as the map tags them: pedestrian streets and areas, squares, markets.
-///
-/// Closed outlines become polygons; open ways and nodes become their points. Nodes
-/// missing from a clipped extract are skipped.
+/// Zones derived from the map's tags: merged shared-space precincts, signalised junctions
+/// and roundabouts on main roads without a cycle provision, and charging stations, with a
+/// report of which tags produced how many ([`Zones::report`]). Rules: [`crate::mapzones`].
 pub fn zones_from_map(data: &OsmData) -> Zones {
-    let mut zones = Vec::new();
-    for f in &data.shared_space_features {
-        if let Some(p) = f.point {
-            zones.push(Zone {
-                kind: ZoneKind::SharedSpace,
-                name: f.name.clone(),
-                shape: ZoneShape::Point(p),
-            });
-            continue;
-        }
-        let ring: Vec<LonLat> = f
-            .outline
-            .iter()
-            .filter_map(|n| data.nodes.get(n).copied())
-            .collect();
-        if ring.is_empty() {
-            continue;
-        }
-        let closed = f.outline.len() >= 4 && f.outline.first() == f.outline.last();
-        let shape = if closed && ring.len() == f.outline.len() {
-            ZoneShape::Polygon(vec![ring])
-        } else {
-            // An open pedestrian street: its middle vertex stands for the zone centre.
-            ZoneShape::Point(ring[ring.len() / 2])
-        };
-        zones.push(Zone {
-            kind: ZoneKind::SharedSpace,
-            name: f.name.clone(),
-            shape,
-        });
-    }
-    Zones {
-        zones,
-        source: ZoneSource::Map,
-    }
+    crate::mapzones::derive(data)
 }
 
 #[cfg(test)]
