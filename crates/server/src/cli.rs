@@ -33,6 +33,9 @@ pub enum Command {
     Simulate(Box<crate::sim_cli::SimulateArgs>),
     /// Write figures (hazard map, route comparison) or tile pyramids as PNG files.
     Render(Box<crate::render_cli::RenderArgs>),
+    /// Derive zones from a map (shared spaces, intersections, charging stations) and write
+    /// them as GeoJSON that `--zones FILE` reads back, with the counts by tag.
+    Zones(crate::zones_cli::ZonesArgs),
 }
 
 /// Where the data comes from.
@@ -96,6 +99,7 @@ pub fn run() -> ExitCode {
         Command::Evaluate(args) => crate::evaluate_cli::run(*args),
         Command::Simulate(args) => crate::sim_cli::run(*args),
         Command::Render(args) => crate::render_cli::run(*args),
+        Command::Zones(args) => crate::zones_cli::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -173,6 +177,7 @@ fn import(args: ImportArgs) -> anyhow::Result<()> {
     let total = t0.elapsed();
     let peak_mb = peak_rss_mb();
     let reports: Vec<_> = graphs.values().map(|g| g.report().clone()).collect();
+    let map_zones = shyway_core::zones::zones_from_map(&data).report;
     if args.json {
         let out = serde_json::json!({
             "map": label,
@@ -184,6 +189,7 @@ fn import(args: ImportArgs) -> anyhow::Result<()> {
             "total_s": total.as_secs_f64(),
             "peak_rss_mb": peak_mb,
             "graphs": reports,
+            "map_zones": map_zones,
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
@@ -208,6 +214,9 @@ fn import(args: ImportArgs) -> anyhow::Result<()> {
                 r.components_dropped,
                 r.nodes_dropped
             );
+        }
+        if let Some(r) = map_zones {
+            print!("  zones derivable from the map, by tag:\n{r}");
         }
     }
     Ok(())

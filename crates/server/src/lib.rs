@@ -19,6 +19,7 @@ pub mod routes;
 pub mod serve;
 pub mod sim_cli;
 pub mod state;
+pub mod zones_cli;
 
 pub use app::router;
 pub use state::AppState;

@@ -41,6 +41,7 @@ pub async fn health(State(state): State<AppState>) -> Json<Value> {
             "shared_spaces": zones.count(ZoneKind::SharedSpace),
             "intersections": zones.count(ZoneKind::Intersection),
             "charging_stations": zones.count(ZoneKind::ChargingStation),
+            "by_tag": zones.report.as_ref().map(|r| &r.by_tag),
         },
         "load_ms": {
             "parse": city.parse_time.as_millis() as u64,
