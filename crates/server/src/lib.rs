@@ -20,6 +20,7 @@ pub mod serve;
 pub mod sim_cli;
 pub mod state;
 pub mod work;
+pub mod zones_cli;
 
 pub use app::router;
 pub use state::AppState;
