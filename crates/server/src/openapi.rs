@@ -207,10 +207,17 @@ pub struct Health {
     status: String,
     /// Service version.
     version: String,
-    /// City name.
+    /// City display name: the configuration's `city`, else made from the map's file name
+    /// (`sao_paulo.osm.pbf` -> `Sao Paulo`).
     city: String,
     /// Map the graphs come from.
     map: String,
+    /// Where the city is, for the page: `bbox` `[min_lon, min_lat, max_lon, max_lat]` of
+    /// all graphs, `centre` `{lon, lat}` (median node), and `sim_anchor` `{pos, name, rule,
+    /// area_m2}`, the default place of a simulation: the largest polygon shared space
+    /// (`rule` `largest_shared_space`), else the shared space nearest the centre
+    /// (`shared_space_nearest_centre`), else the centre (`centre`).
+    area: Value,
     /// Per profile: nodes, edges, total_length_km, ways_used, skipped_refs,
     /// components_dropped, bbox `[min_lon, min_lat, max_lon, max_lat]`.
     graphs: Value,

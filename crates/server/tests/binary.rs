@@ -107,6 +107,17 @@ fn serves_a_map_given_on_the_command_line_with_zones_from_the_map() {
     assert_eq!(status, 200);
     assert_eq!(body["zones"]["source"]["type"], "map");
     assert!(body["graphs"]["type1"]["nodes"].as_u64().unwrap() > 100);
+    // A readable name from the file name, and a simulation anchor inside the map.
+    assert_eq!(body["city"], "Delhi Hauz Khas");
+    let area = &body["area"];
+    let b: Vec<f64> = (0..4).map(|i| area["bbox"][i].as_f64().unwrap()).collect();
+    for p in [&area["centre"], &area["sim_anchor"]["pos"]] {
+        let (lon, lat) = (p["lon"].as_f64().unwrap(), p["lat"].as_f64().unwrap());
+        assert!(
+            b[0] <= lon && lon <= b[2] && b[1] <= lat && lat <= b[3],
+            "{p} in {b:?}"
+        );
+    }
     svc.stop();
 }
 

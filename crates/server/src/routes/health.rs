@@ -7,7 +7,8 @@ use axum::extract::State;
 use serde_json::{Value, json};
 use shyway_core::ZoneKind;
 
-/// Reports status, the city, graph counts per profile, the zones in use and attribution.
+/// Reports status, the city (display name and area: box, centre, default simulation
+/// anchor), graph counts per profile, the zones in use and attribution.
 pub async fn health(State(state): State<AppState>) -> Json<Value> {
     let city = state.city();
     let graphs: serde_json::Map<String, Value> = city
@@ -35,6 +36,8 @@ pub async fn health(State(state): State<AppState>) -> Json<Value> {
         "version": env!("CARGO_PKG_VERSION"),
         "city": city.name,
         "map": city.map_label,
+        // Where the page starts and where a simulation runs unless the user picks a place.
+        "area": serde_json::to_value(&city.area).unwrap_or(Value::Null),
         "graphs": graphs,
         "zones": {
             "source": zones.source,
