@@ -1,7 +1,8 @@
 //! `GET /tiles/{z}/{x}/{y}.png` (the street graph, `?profile=type1|type2`) and
 //! `GET /tiles/hazard/{z}/{x}/{y}.png` (zone bands and intersections): 256-px XYZ tiles
 //! drawn by `shyway-render`, off the async executor, kept in a bounded LRU cache, with
-//! `Cache-Control` and an `ETag`. Also serves the browser map: `/` and `/static/...`.
+//! `Cache-Control` and an `ETag`. Also serves the browser map: `/`, `/static/...` and
+//! `/favicon.ico` (a redirect to `static/favicon.svg`).
 
 use crate::embedded::ATTRIBUTION;
 use crate::error::{AppError, Result};
@@ -161,6 +162,11 @@ pub fn router(state: &AppState) -> Router<AppState> {
         .route("/route.png", get(super::figures::route_png))
         .route_service("/", ServeFile::new(dir.join("index.html")))
         .route_service("/index.html", ServeFile::new(dir.join("index.html")))
+        // Browsers ask for /favicon.ico when a page (or a JSON answer) names no icon.
+        .route(
+            "/favicon.ico",
+            get(|| async { axum::response::Redirect::permanent("static/favicon.svg") }),
+        )
         .nest_service("/static", files)
         .with_state(rs)
 }
