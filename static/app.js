@@ -7,6 +7,34 @@
     'Map data © <a href="https://www.openstreetmap.org/copyright">OpenStreetMap contributors</a>, ODbL 1.0';
   const params = new URLSearchParams(location.search);
   const $ = (id) => document.getElementById(id);
+  // Everything taken from data goes into the page as text: textContent, or this escape for
+  // the few strings Leaflet inserts as HTML (attribution).
+  const esc = (s) =>
+    String(s).replace(/[&<>"']/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;' }[c]));
+  // A text-only element, for tooltips (Leaflet inserts a string tooltip as HTML).
+  const textEl = (tag, text, className) => {
+    const el = document.createElement(tag);
+    el.textContent = text;
+    if (className) el.className = className;
+    return el;
+  };
+  // Fills `parent` with a table of text cells: `head` (optional, [text, class] pairs) and
+  // `rows` of strings.
+  function textTable(parent, id, rows, head) {
+    const table = document.createElement('table');
+    table.id = id;
+    if (head) {
+      const tr = table.createTHead().insertRow();
+      for (const [text, cls] of head) tr.appendChild(textEl('th', text, cls));
+    }
+    const body = table.createTBody();
+    for (const r of rows) {
+      const tr = body.insertRow();
+      for (const cell of r) tr.appendChild(textEl('td', String(cell)));
+    }
+    parent.appendChild(table);
+    return table;
+  }
 
   // ---- errors and busy state -------------------------------------------------------------
   function showError(msg) {
@@ -54,7 +82,7 @@
   // ---- map ---------------------------------------------------------------------------------
   const map = L.map('map', { zoomControl: true, minZoom: 3, maxZoom: 20, preferCanvas: false });
   map.attributionControl.setPrefix('<a href="https://leafletjs.com">Leaflet</a>');
-  map.setView([45.4642, 9.19], 14);
+  // No view until /health says where the loaded city is (layers wait for it).
   const canvas = L.canvas({ padding: 0.3 });
 
   const state = {
@@ -62,6 +90,10 @@
     from: null,
     to: null,
     health: null,
+    // The simulation's place: the city's default (from /health) or one clicked on the map.
+    simAnchor: null,
+    simDefault: null,
+    example: ['lat,lon', 'lat,lon'],
   };
 
   const external = params.get('basemap');
@@ -93,42 +125,56 @@
   if (!external || params.get('tiles') !== 'off') baseLayer.addTo(map);
   hazardLayer.addTo(map);
 
-  // ---- data extent, attribution -----------------------------------------------------------
+  // ---- the loaded city: name, extent, examples, attribution -------------------------------
   let moved = false;
   map.on('mousedown keydown', () => (moved = true));
+  const ll4 = (lat, lon) => lat.toFixed(4) + ',' + lon.toFixed(4);
+  function applyCity(h) {
+    const name = h.city || 'city';
+    $('city-name').textContent = name;
+    document.title = 'Shyway · ' + name + ': socially acceptable PMD routes and shared-space simulation';
+    $('city').textContent = name + ' · ' + Object.keys(h.graphs || {}).join(', ');
+    const g = h.graphs && (h.graphs[state.profile] || Object.values(h.graphs)[0]);
+    const area = h.area || {};
+    const bbox = area.bbox || (g && g.bbox);
+    if (!bbox) return map.fitWorld();
+    const [w, s, e, n] = bbox;
+    const bounds = L.latLngBounds([s, w], [n, e]);
+    const c = area.centre ? L.latLng(area.centre.lat, area.centre.lon) : bounds.getCenter();
+    // Examples in the city: its centre, and a point a quarter of the way to the box's corner.
+    const to = L.latLng(c.lat + 0.25 * (n - c.lat), c.lng + 0.25 * (e - c.lng));
+    state.example = [ll4(c.lat, c.lng), ll4(to.lat, to.lng)];
+    $('from').placeholder = state.example[0];
+    $('to').placeholder = state.example[1];
+    const a = area.sim_anchor;
+    state.simDefault = a && a.pos
+      ? { ll: L.latLng(a.pos.lat, a.pos.lon), name: a.name, rule: a.rule, area: a.area_m2 }
+      : { ll: c, name: null, rule: 'box_centre' };
+    setSimAnchor(null);
+    const view = params.get('view');
+    if (view) {
+      const [lat, lon, z] = view.split(',').map(Number);
+      map.setView([lat, lon], z || 15);
+    } else if (!moved) {
+      // Centred where the network is densest, close enough in to read the streets.
+      map.setView(c, Math.max(14, Math.min(16, map.getBoundsZoom(bounds))));
+    }
+  }
   api('health')
     .then((h) => {
       state.health = h;
-      const g = h.graphs && (h.graphs[state.profile] || Object.values(h.graphs)[0]);
-      $('city').textContent = (h.city || 'city') + ' · ' + Object.keys(h.graphs || {}).join(', ');
+      applyCity(h);
       if (h.attribution) {
         map.attributionControl.removeAttribution(ATTRIBUTION_FALLBACK);
-        const a = h.attribution.replace(
-          /(https?:\/\/\S+)/,
-          '<a href="$1">$1</a>'
-        );
+        const a = esc(h.attribution).replace(/(https?:\/\/[^\s<>"]+)/, '<a href="$1">$1</a>');
         baseLayer.options.attribution = a;
         map.attributionControl.addAttribution(a);
       }
-      if (g && g.bbox) {
-        const [w, s, e, n] = g.bbox;
-        const bounds = L.latLngBounds([s, w], [n, e]);
-        const view = params.get('view');
-        if (view) {
-          const [lat, lon, z] = view.split(',').map(Number);
-          map.setView([lat, lon], z || 15);
-        } else {
-          // Centred on the data (where it is densest), close enough in to read the streets.
-          map.setView(bounds.getCenter(), Math.max(14, Math.min(16, map.getBoundsZoom(bounds))));
-          api('tiles.json?profile=' + encodeURIComponent(state.profile))
-            .then((tj) => {
-              if (!moved && tj.center) map.setView([tj.center[1], tj.center[0]], tj.center[2] || 14);
-            })
-            .catch(() => {});
-        }
-      }
     })
-    .catch((e) => showError('Cannot read /health: ' + e.message));
+    .catch((e) => {
+      if (!map._loaded) map.fitWorld();
+      showError('Cannot read /health: ' + e.message);
+    });
 
   // ---- tabs --------------------------------------------------------------------------------
   for (const tab of document.querySelectorAll('.tab')) {
@@ -142,6 +188,7 @@
       const simView = tab.dataset.view === 'sim-view';
       const show = (layer, on) => (on ? map.hasLayer(layer) || layer.addTo(map) : map.removeLayer(layer));
       show(simGroup, simView);
+      show(simMarker, simView && state.simAnchor !== null);
       show(routeGroup, !simView);
       for (const which of ['from', 'to']) show(markers[which], !simView && state[which] !== null);
       if (!simView) stop();
@@ -156,6 +203,9 @@
     if (Math.abs(m[0]) > 90 || Math.abs(m[1]) > 180) return null;
     return L.latLng(m[0], m[1]);
   }
+  const latLonHint = (which) =>
+    'Type the ' + (which === 'from' ? 'origin' : 'destination') + ' as lat,lon, e.g. ' +
+    state.example[which === 'from' ? 0 : 1];
   const pinIcon = (letter, color) =>
     L.divIcon({
       className: '',
@@ -191,12 +241,15 @@
       const v = $(which).value;
       if (!v.trim()) return setPoint(which, null);
       const ll = parseLatLon(v);
-      if (!ll) return showError('Type the ' + (which === 'from' ? 'origin' : 'destination') + ' as lat,lon, e.g. 45.4642,9.19');
+      if (!ll) return showError(latLonHint(which));
       setPoint(which, ll);
     });
   }
   map.on('click', (e) => {
-    if ($('route-view').hidden) return;
+    if ($('route-view').hidden) {
+      if (!$('sim-view').hidden) setSimAnchor(e.latlng);
+      return;
+    }
     if (!state.from || (state.from && state.to)) {
       if (state.from && state.to) clearRoutes();
       setPoint('from', e.latlng);
@@ -247,7 +300,7 @@
   function clearRoutes() {
     routeGroup.clearLayers();
     $('comparison').hidden = true;
-    $('comparison').innerHTML = '';
+    $('comparison').replaceChildren();
   }
   $('clear-btn').addEventListener('click', () => {
     clearRoutes();
@@ -260,7 +313,7 @@
       const v = $(which).value;
       if (v.trim()) {
         const ll = parseLatLon(v);
-        if (!ll) return showError('Type the ' + (which === 'from' ? 'origin' : 'destination') + ' as lat,lon, e.g. 45.4642,9.19');
+        if (!ll) return showError(latLonHint(which));
         setPoint(which, ll);
       }
     }
@@ -270,7 +323,6 @@
 
   const m = (x) => (x == null ? '–' : Math.round(x).toLocaleString('en') + ' m');
   const pct = (x) => (x == null ? '–' : (x >= 0 ? '+' : '') + x.toFixed(1) + ' %');
-  const esc = (s) => String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' }[c]));
 
   let routeSeq = 0;
   async function findRoutes() {
@@ -333,15 +385,27 @@
       ['summed BC', sx.bc_sum != null ? sx.bc_sum.toFixed(3) : '–', tx.bc_sum != null ? tx.bc_sum.toFixed(3) : '–'],
       ['cost (eq. 2)', m(sp.cost), m(tp.cost)],
     ];
-    $('comparison').innerHTML =
-      '<div class="big" id="increment">social route ' + pct(inc) + ' longer than the shortest</div>' +
-      '<table id="comparison-table"><thead><tr><th></th><th class="social">social</th><th class="shortest">shortest</th></tr></thead><tbody>' +
-      rows.map((r) => '<tr><td>' + esc(r[0]) + '</td><td>' + esc(r[1]) + '</td><td>' + esc(r[2]) + '</td></tr>').join('') +
-      '</tbody></table>' +
-      '<p class="hint">sub-network ' + (sub.nodes ?? '?') + ' nodes, ' + (sub.edges ?? '?') + ' edges; ' +
-      'betweenness ' + (t.betweenness != null ? t.betweenness.toFixed(0) + ' ms' : '–') +
-      (fc.meta && fc.meta.bc_cached ? ' (cached)' : '') + ', total ' + (t.total != null ? t.total.toFixed(0) + ' ms' : '–') + '</p>' +
-      '<a id="route-png" href="route.png?' + esc(q) + '" target="_blank" rel="noopener">figure (PNG) of this comparison</a>';
+    const card = $('comparison');
+    const big = textEl('div', 'social route ' + pct(inc) + ' longer than the shortest', 'big');
+    big.id = 'increment';
+    card.replaceChildren(big);
+    textTable(card, 'comparison-table', rows, [['', ''], ['social', 'social'], ['shortest', 'shortest']]);
+    const num = (x, unit) => (typeof x === 'number' ? x.toFixed(0) + unit : '–');
+    card.appendChild(
+      textEl(
+        'p',
+        'sub-network ' + (sub.nodes ?? '?') + ' nodes, ' + (sub.edges ?? '?') + ' edges; ' +
+          'betweenness ' + num(t.betweenness, ' ms') + (fc.meta && fc.meta.bc_cached ? ' (cached)' : '') +
+          ', total ' + num(t.total, ' ms'),
+        'hint'
+      )
+    );
+    const link = textEl('a', 'figure (PNG) of this comparison');
+    link.id = 'route-png';
+    link.href = 'route.png?' + q;
+    link.target = '_blank';
+    link.rel = 'noopener';
+    card.appendChild(link);
     $('comparison').hidden = false;
   }
 
@@ -362,6 +426,20 @@
     const [p, q, f] = t <= 0.5 ? [a, b, t / 0.5] : [b, c, (t - 0.5) / 0.5];
     const k = (i) => Math.round(p[i] + (q[i] - p[i]) * f);
     return 'rgb(' + k(0) + ',' + k(1) + ',' + k(2) + ')';
+  }
+  const fix = (x, d) => (typeof x === 'number' ? x.toFixed(d) : '–');
+  function edgeTip(p) {
+    const el = document.createElement('span');
+    el.appendChild(textEl('b', String(p.name || p.highway)));
+    el.appendChild(document.createTextNode(' (' + p.highway + ', ' + p.length_m + ' m)'));
+    el.appendChild(document.createElement('br'));
+    el.appendChild(
+      document.createTextNode(
+        'score ' + fix(p.score, 3) + ' = HAZ ' + fix(p.haz, 2) + ' + PA ' + fix(p.pa, 2) +
+          ' + BC ' + fix(p.bc, 3) + (p.ic ? ' + IC ' + fix(p.ic, 3) : '')
+      )
+    );
+    return el;
   }
   let bcSeq = 0;
   async function loadBc() {
@@ -384,12 +462,7 @@
           weight: 3 + 4 * (p.bc / max),
           opacity: 0.9,
         })
-          .bindTooltip(
-            '<b>' + esc(p.name || p.highway) + '</b> (' + esc(p.highway) + ', ' + p.length_m + ' m)<br>' +
-              'score ' + p.score.toFixed(3) + ' = HAZ ' + p.haz.toFixed(2) + ' + PA ' + p.pa.toFixed(2) +
-              ' + BC ' + p.bc.toFixed(3) + (p.ic ? ' + IC ' + p.ic.toFixed(3) : ''),
-            { sticky: true, className: 'edge-tip' }
-          )
+          .bindTooltip(edgeTip(p), { sticky: true, className: 'edge-tip' })
           .addTo(bcGroup);
       }
       $('bc-max-label').textContent = max.toFixed(3);
@@ -425,12 +498,47 @@
   });
 
   // ---- simulation --------------------------------------------------------------------------
-  const DUOMO = [45.4642, 9.19];
   const simGroup = L.layerGroup().addTo(map);
+  const simMarker = L.circleMarker([0, 0], {
+    radius: 9,
+    color: '#1f6fd1',
+    weight: 3,
+    fill: false,
+    dashArray: '3 3',
+    className: 'sim-anchor',
+  });
+  const cityName = () => (state.health && state.health.city) || 'the city';
+  // The simulation's place: `ll`, or the city's default when null.
+  function setSimAnchor(ll) {
+    const d = state.simDefault;
+    if (!ll && !d) return;
+    const picked = !!ll;
+    state.simAnchor = picked ? ll : d.ll;
+    let label;
+    if (picked) label = fmt(ll) + ' (picked on the map)';
+    else if (d.rule === 'largest_shared_space')
+      label =
+        (d.name || 'an unnamed square') +
+        (typeof d.area === 'number' ? ' (' + Math.round(d.area).toLocaleString('en') + ' m²)' : '') +
+        ', the largest square where the shared spaces of ' + cityName() + ' cluster';
+    else if (d.rule === 'densest_shared_spaces')
+      label = (d.name || 'an unnamed shared space') + ', where the shared spaces of ' + cityName() + ' cluster';
+    else if (d.rule === 'centre') label = 'the centre of the network (' + fmt(d.ll) + '), as the map has no shared space';
+    else label = 'the middle of the map (' + fmt(d.ll) + ')';
+    $('sim-place').textContent = label;
+    $('sim-default').disabled = !picked;
+    simMarker.setLatLng(state.simAnchor).unbindTooltip().bindTooltip(textEl('span', 'simulation here: ' + label));
+    if (!$('sim-view').hidden && !map.hasLayer(simMarker)) simMarker.addTo(map);
+  }
+  $('sim-default').addEventListener('click', () => setSimAnchor(null));
   const sim = { agents: [], t: 0, end: 0, playing: false, speed: 1, last: null, dots: [] };
   const kindColor = (k, isPmd) =>
     k === 'pedestrian' ? '#2a7d2a' : k === 'type1' ? '#e08214' : k === 'type2' ? '#7b3294' : isPmd ? '#b2182b' : '#555';
 
+  function anchorPair() {
+    if (!state.simAnchor) throw new Error('the city is not loaded yet (no place to run the simulation)');
+    return [state.simAnchor.lat, state.simAnchor.lng];
+  }
   async function runSimulation() {
     clearError();
     stop();
@@ -445,7 +553,7 @@
         } catch (e) {
           throw new Error('The scenario file is not JSON: ' + e.message);
         }
-        if (scenario && typeof scenario === 'object' && !scenario.anchor) scenario.anchor = DUOMO;
+        if (scenario && typeof scenario === 'object' && !scenario.anchor) scenario.anchor = anchorPair();
         fc = await api('simulate', {
           method: 'POST',
           headers: { 'Content-Type': 'application/json' },
@@ -456,7 +564,7 @@
           'preset=' + encodeURIComponent($('sim-preset').value) +
           '&pmd_type=' + encodeURIComponent($('sim-pmd').value) +
           '&model=' + encodeURIComponent($('sim-model').value) +
-          '&anchor=' + DUOMO.join(',');
+          '&anchor=' + anchorPair().map((x) => x.toFixed(6)).join(',');
         fc = await api('simulate?' + q);
       }
       loadSimulation(fc);
@@ -497,8 +605,13 @@
           fillOpacity: 1,
           className: 'sim-agent',
         })
-          .bindTooltip('agent ' + p.agent + ' (' + p.kind + (p.group != null ? ', group ' + p.group : '') + ')' +
-            (p.arrival_s != null ? ', arrives at ' + p.arrival_s.toFixed(1) + ' s' : ', does not arrive'))
+          .bindTooltip(
+            textEl(
+              'span',
+              'agent ' + p.agent + ' (' + p.kind + (p.group != null ? ', group ' + p.group : '') + ')' +
+                (typeof p.arrival_s === 'number' ? ', arrives at ' + p.arrival_s.toFixed(1) + ' s' : ', does not arrive')
+            )
+          )
           .addTo(simGroup);
         sim.agents.push({ coords, times, dot, arrival: p.arrival_s });
       }
@@ -571,7 +684,7 @@
     const x = meta.metrics || {};
     const s = (v, d = 1, u = ' s') => (v == null ? '–' : Number(v).toFixed(d) + u);
     const rows = [
-      ['model', esc(meta.model || '–')],
+      ['model', meta.model || '–'],
       ['agents arrived', (x.arrived ?? '–') + ' of ' + (x.agents ?? '–')],
       ['end time (last arrival)', s(x.end_time_s)],
       ['PMD end time', s(x.pmd_end_time_s)],
@@ -584,7 +697,7 @@
     ];
     if (x.closest_by_kinds) {
       for (const [k, v] of Object.entries(x.closest_by_kinds)) {
-        rows.push(['closest ' + esc(k), s(v.gap_m, 2, ' m gap')]);
+        rows.push(['closest ' + k, s(v && v.gap_m, 2, ' m gap')]);
       }
     }
     if (x.section && x.section.flow_agents_per_s != null) rows.push(['flow through section', s(x.section.flow_agents_per_s, 2, ' agents/s')]);
@@ -592,11 +705,11 @@
       rows.push(['sample spacing, mean', s(x.spacing.mean_m, 3, ' m')]);
       rows.push(['samples closer than 0.2 m', s(100 * x.spacing.fraction_below_0_2_m, 1, ' %')]);
     }
-    $('sim-metrics').innerHTML =
-      '<table id="sim-metrics-table"><tbody>' + rows.map((r) => '<tr><td>' + r[0] + '</td><td>' + r[1] + '</td></tr>').join('') + '</tbody></table>';
+    $('sim-metrics').replaceChildren();
+    textTable($('sim-metrics'), 'sim-metrics-table', rows);
     $('sim-metrics').hidden = false;
   }
 
   // For tests and debugging.
-  window.shyway = { map, state, sim, baseLayer, hazardLayer, bcGroup, routeGroup, externalLayer };
+  window.shyway = { map, state, sim, baseLayer, hazardLayer, bcGroup, routeGroup, externalLayer, simMarker };
 })();
