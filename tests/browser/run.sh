@@ -6,7 +6,9 @@
 # Needs Node >= 18 and Debian's Chromium (apt-get install -y chromium); installs
 # playwright-core from npm (never a browser of its own). Builds `shyway` (release) unless
 # SHYWAY_BIN points at one, starts `shyway serve --listen 127.0.0.1:0`, runs the tests with
-# `node --test`, stops the service. Screenshots go to artifacts/browser/.
+# `node --test`, stops the service. Screenshots go to artifacts/browser/. Tests of another
+# city (city.test.js) start their own services from SHYWAY_BIN on tests/fixtures/delhi_ina
+# (or SHYWAY_CITY_MAP).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -27,6 +29,7 @@ if [ -z "$bin" ]; then
   cargo build --release --locked -p shyway-server --bin shyway
   bin="$root/target/release/shyway"
 fi
+export SHYWAY_BIN="$bin"
 
 mkdir -p artifacts/browser
 log="artifacts/browser/shyway.log"
