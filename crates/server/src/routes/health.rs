@@ -7,7 +7,8 @@ use axum::extract::State;
 use serde_json::{Value, json};
 use shyway_core::ZoneKind;
 
-/// Reports status, the city, graph counts per profile, the zones in use and attribution.
+/// Reports status, the city (display name and area: box, centre, default simulation
+/// anchor), graph counts per profile, the zones in use and attribution.
 pub async fn health(State(state): State<AppState>) -> Json<Value> {
     let city = state.city();
     let graphs: serde_json::Map<String, Value> = city
@@ -38,6 +39,8 @@ pub async fn health(State(state): State<AppState>) -> Json<Value> {
         "map": std::path::Path::new(&city.map_label)
             .file_name()
             .map_or(city.map_label.as_str(), |n| n.to_str().unwrap_or("map")),
+        // Where the page starts and where a simulation runs unless the user picks a place.
+        "area": serde_json::to_value(&city.area).unwrap_or(Value::Null),
         "graphs": graphs,
         "zones": {
             "source": zones.source,
