@@ -518,6 +518,7 @@ mod tests {
                 pt("c", -8.610, 41.147),
             ],
             source: ZoneSource::Map,
+            report: None,
         };
         let a = sim_anchor(&zones, &bbox, centre);
         assert_eq!(
