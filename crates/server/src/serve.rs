@@ -1,24 +1,34 @@
 //! Running the HTTP server until SIGTERM or SIGINT, then draining in-flight requests.
 //!
 //! The accept loop is hyper's own (as axum's `serve-with-hyper` example) so that slow or
-//! idle clients are bounded: at most `limits.max_connections` connections are open (more
-//! are closed at once), a client has `limits.header_timeout_s` to send a request's headers,
-//! and the same time to start its next request on a kept-alive connection. On a shutdown
-//! signal the listener closes, in-flight requests get `limits.shutdown_grace_s` to finish,
-//! then their work is cancelled, and the process returns within a few seconds more.
+//! idle clients are bounded:
+//! * a client has `limits.header_timeout_s` to send a request's headers, and as long to
+//!   start its next request on a kept-alive connection;
+//! * at most `limits.max_connections` connections are open. When a new one arrives at the
+//!   cap, the oldest connection with no request in flight (a client still sending headers,
+//!   or an idle keep-alive) is closed to make room, so slow clients cannot lock everyone
+//!   else out; only when every connection has a request in flight is the new one closed.
+//!
+//! On a shutdown signal the listener closes, in-flight requests get
+//! `limits.shutdown_grace_s` to finish, then their work is cancelled, and the function
+//! returns within a few seconds more.
 
 use crate::app::router;
 use crate::state::AppState;
 use hyper_util::rt::{TokioIo, TokioTimer};
-use hyper_util::server::graceful::GracefulShutdown;
-use hyper_util::service::TowerToHyperService;
+use std::collections::BTreeMap;
+use std::convert::Infallible;
 use std::net::SocketAddr;
-use std::sync::Arc;
-use std::time::Duration;
-use tokio::sync::Semaphore;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+use tokio::sync::{Notify, watch};
+use tower::ServiceExt;
 
 /// How long shutdown waits for connections after cancelling their work.
 const AFTER_CANCEL: Duration = Duration::from_secs(3);
+/// Connections being closed for room may briefly exceed the cap by this many.
+const CLOSING_SLACK: usize = 64;
 
 /// Binds `addr`, logs the bound address (port 0 picks a free port) and serves until a
 /// shutdown signal.
@@ -33,6 +43,64 @@ pub async fn serve(state: AppState, addr: SocketAddr) -> std::io::Result<()> {
     serve_on(listener, state, shutdown_signal()).await
 }
 
+/// One open connection, as the accept loop sees it.
+#[derive(Debug, Default)]
+struct Conn {
+    /// Requests being answered on it now.
+    busy: AtomicUsize,
+    /// Asked to close (for room, or shutdown).
+    closing: AtomicBool,
+    close: Notify,
+}
+
+/// Open connections by arrival order (ids grow with time).
+#[derive(Debug, Default)]
+struct Conns {
+    open: Mutex<BTreeMap<u64, Arc<Conn>>>,
+}
+
+impl Conns {
+    fn lock(&self) -> std::sync::MutexGuard<'_, BTreeMap<u64, Arc<Conn>>> {
+        self.open.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Admits connection `id`, closing the oldest idle one when at `max`; `None` when
+    /// every open connection is busy.
+    fn admit(&self, id: u64, max: usize) -> Option<Arc<Conn>> {
+        let mut open = self.lock();
+        let closing = open
+            .values()
+            .filter(|c| c.closing.load(Ordering::Relaxed))
+            .count();
+        if open.len() - closing >= max {
+            let idle = open.values().find(|c| {
+                !c.closing.load(Ordering::Relaxed) && c.busy.load(Ordering::Relaxed) == 0
+            });
+            match idle {
+                Some(c) if open.len() < max + CLOSING_SLACK => {
+                    c.closing.store(true, Ordering::Relaxed);
+                    c.close.notify_one();
+                }
+                _ => return None,
+            }
+        }
+        let c = Arc::new(Conn::default());
+        open.insert(id, Arc::clone(&c));
+        crate::metrics::connections_open(open.len());
+        Some(c)
+    }
+
+    fn remove(&self, id: u64) {
+        let mut open = self.lock();
+        open.remove(&id);
+        crate::metrics::connections_open(open.len());
+    }
+
+    fn len(&self) -> usize {
+        self.lock().len()
+    }
+}
+
 /// Serves on `listener` until `shutdown` completes (tests pass their own future).
 pub async fn serve_on(
     listener: tokio::net::TcpListener,
@@ -41,13 +109,13 @@ pub async fn serve_on(
 ) -> std::io::Result<()> {
     let limits = state.config().limits.clone();
     let app = router(state.clone());
-    let max = limits.max_connections;
-    let open = Arc::new(Semaphore::new(max));
-    let graceful = GracefulShutdown::new();
+    let conns = Arc::new(Conns::default());
+    let (stop_tx, stop_rx) = watch::channel(false);
     let mut http = hyper::server::conn::http1::Builder::new();
     http.timer(TokioTimer::new())
         .header_read_timeout(Duration::from_secs_f64(limits.header_timeout_s));
     tokio::pin!(shutdown);
+    let mut next_id = 0u64;
     loop {
         let (stream, _peer) = tokio::select! {
             r = listener.accept() => match r {
@@ -62,49 +130,104 @@ pub async fn serve_on(
             },
             () = &mut shutdown => break,
         };
-        let Ok(permit) = Arc::clone(&open).try_acquire_owned() else {
+        next_id += 1;
+        let id = next_id;
+        let Some(conn) = conns.admit(id, limits.max_connections) else {
             crate::metrics::connection_refused();
             drop(stream);
             continue;
         };
         let _ = stream.set_nodelay(true);
-        crate::metrics::connections_open(max - open.available_permits());
-        let service = TowerToHyperService::new(app.clone());
-        let conn = graceful.watch(http.serve_connection(TokioIo::new(stream), service));
-        let open = Arc::clone(&open);
+        let (app, http, conns, mut stop) = (
+            app.clone(),
+            http.clone(),
+            Arc::clone(&conns),
+            stop_rx.clone(),
+        );
         tokio::spawn(async move {
-            // Errors here are a client's (reset, header timeout): nothing to answer.
-            if let Err(e) = conn.await {
-                tracing::debug!(error = %e, "connection ended");
+            let busy = Arc::clone(&conn);
+            let service = hyper::service::service_fn(move |req| {
+                let app = app.clone();
+                let busy = Arc::clone(&busy);
+                async move {
+                    busy.busy.fetch_add(1, Ordering::Relaxed);
+                    let response = app.oneshot(req).await;
+                    busy.busy.fetch_sub(1, Ordering::Relaxed);
+                    Ok::<_, Infallible>(match response {
+                        Ok(r) => r,
+                        Err(never) => match never {},
+                    })
+                }
+            });
+            let served = http.serve_connection(TokioIo::new(stream), service);
+            tokio::pin!(served);
+            let mut closing = false;
+            loop {
+                tokio::select! {
+                    r = served.as_mut() => {
+                        // Errors here are a client's (reset, header timeout): nothing to answer.
+                        if let Err(e) = r {
+                            tracing::debug!(error = %e, "connection ended");
+                        }
+                        break;
+                    }
+                    () = conn.close.notified(), if !closing => {
+                        // A connection still sending its headers does not end gracefully:
+                        // drop it. One with a request in flight finishes that first.
+                        if conn.busy.load(Ordering::Relaxed) == 0 {
+                            break;
+                        }
+                        closing = true;
+                        served.as_mut().graceful_shutdown();
+                    }
+                    _ = stop.changed(), if !closing => {
+                        if conn.busy.load(Ordering::Relaxed) == 0 {
+                            break;
+                        }
+                        closing = true;
+                        served.as_mut().graceful_shutdown();
+                    }
+                }
             }
-            drop(permit);
-            crate::metrics::connections_open(max - open.available_permits());
+            conns.remove(id);
         });
     }
     drop(listener);
+    let _ = stop_tx.send(true);
     let grace = Duration::from_secs_f64(limits.shutdown_grace_s);
     tracing::info!(
         grace_s = limits.shutdown_grace_s,
+        open = conns.len(),
         "draining in-flight requests"
     );
-    let drained = graceful.shutdown();
-    tokio::pin!(drained);
-    if tokio::time::timeout(grace, &mut drained).await.is_err() {
+    if !drained(&conns, grace).await {
         tracing::warn!(
             running = state.work().running(),
             "grace period over: cancelling the work of the requests still in flight"
         );
         state.work().shut_down();
-        if tokio::time::timeout(AFTER_CANCEL, &mut drained)
-            .await
-            .is_err()
-        {
-            tracing::warn!("connections still open after cancelling their work; closing");
+        if !drained(&conns, AFTER_CANCEL).await {
+            tracing::warn!(
+                open = conns.len(),
+                "connections still open after cancelling their work; closing"
+            );
         }
     }
     state.work().shut_down();
     tracing::info!("shut down cleanly");
     Ok(())
+}
+
+/// Waits up to `limit` for every connection to close.
+async fn drained(conns: &Conns, limit: Duration) -> bool {
+    let t0 = Instant::now();
+    while conns.len() > 0 {
+        if t0.elapsed() >= limit {
+            return false;
+        }
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    true
 }
 
 async fn shutdown_signal() {
