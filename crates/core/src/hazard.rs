@@ -42,6 +42,11 @@ pub struct HazardParams {
     pub no_lane_penalty: f64,
     /// Penalty form.
     pub penalty: Penalty,
+    /// Longest social route allowed, as a multiple of L_sp (0: no cap, the study's
+    /// equation). When the social route is longer, the penalties are scaled down until it
+    /// fits (see [`crate::route::DetourCap`]).
+    #[serde(default)]
+    pub max_detour: f64,
 }
 
 /// The named Table 1 columns.
@@ -84,6 +89,7 @@ impl HazardParams {
             ic_max: 0.0,
             no_lane_penalty: 0.0,
             penalty: Penalty::PerEdge,
+            max_detour: 0.0,
         })
     }
 
@@ -123,6 +129,15 @@ impl HazardParams {
             100.0,
             "must be in [0, 100]",
         )?;
+        if self.max_detour != 0.0 {
+            check(
+                "max_detour",
+                self.max_detour,
+                1.0,
+                100.0,
+                "must be 0 (no cap) or in [1, 100] times the shortest length",
+            )?;
+        }
         if let Penalty::PerMetre { factor } = self.penalty {
             check("factor", factor, 0.0, 1000.0, "must be in [0, 1000]")?;
         }

@@ -205,6 +205,26 @@ pub struct Exposure {
     pub edges: usize,
 }
 
+/// Bisection steps of the penalty scale when the detour cap binds (the scale is then
+/// known to 1/1024).
+pub const DETOUR_STEPS: usize = 10;
+
+/// The cap on the social route's length ([`HazardParams::max_detour`]) and what it did.
+///
+/// When the social route is longer than `max x L_sp`, the route becomes the one found with
+/// every penalty multiplied by `scale`, the largest scale (to 1/1024, by bisection) whose
+/// route fits: the most socially acceptable route within the cap that this family of
+/// weights reaches (not an exact resource-constrained search).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DetourCap {
+    /// The cap as a multiple of L_sp (0: none).
+    pub max: f64,
+    /// Whether the uncapped social route was longer than the cap.
+    pub bound: bool,
+    /// The penalty scale used (1 when the cap did not bind).
+    pub scale: f64,
+}
+
 /// Timings of a route query, milliseconds.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Timings {
@@ -245,6 +265,8 @@ pub struct RouteOutcome {
     pub subnet_edges: usize,
     /// Whether the betweenness came from the cache.
     pub bc_cached: bool,
+    /// The detour cap and whether it bound.
+    pub detour: DetourCap,
     /// Snap distances in metres (origin, destination).
     pub snap_m: [f64; 2],
     /// Timings.
@@ -328,8 +350,44 @@ pub fn route_until(
     let target = pd;
     let heuristic =
         |v: u32| haversine_m(graph.node(sub.net.nodes[v as usize]).pos, target) * (1.0 - 1e-9);
-    let (cost, social_local) =
+    let (mut cost, mut social_local) =
         shyway_betweenness::astar(csr, lo, ld, weight, heuristic).ok_or_else(no_route)?;
+    let length_of = |path: &[u32]| path.iter().map(|&e| csr.length(e)).sum::<f64>();
+    let mut detour = DetourCap {
+        max: q.params.max_detour,
+        bound: false,
+        scale: 1.0,
+    };
+    let limit_m = q.params.max_detour * lsp;
+    if q.params.max_detour > 0.0 && length_of(&social_local) > limit_m {
+        // Bisect the penalty scale: the largest scale whose route fits the cap (scale 0
+        // is a shortest route, which always fits).
+        detour.bound = true;
+        let (mut fits, mut too_long) = (0.0_f64, 1.0_f64);
+        let mut best = shortest_local.clone();
+        for _ in 0..DETOUR_STEPS {
+            cancel.check()?;
+            let scale = 0.5 * (fits + too_long);
+            let scaled = |e: u32| {
+                let len = csr.length(e);
+                len + scale
+                    * q.params
+                        .penalty_m(scores.score(e as usize), len, lsp, lane[e as usize])
+            };
+            let (_, path) =
+                shyway_betweenness::astar(csr, lo, ld, scaled, heuristic).ok_or_else(no_route)?;
+            if length_of(&path) <= limit_m {
+                fits = scale;
+                best = path;
+            } else {
+                too_long = scale;
+            }
+        }
+        detour.scale = fits;
+        // Reported under the full social weights, like an uncapped route.
+        cost = best.iter().map(|&e| weight(e)).sum();
+        social_local = best;
+    }
     let search_ms = ms(t3);
 
     let to_path = |local: &[u32], cost: f64| {
@@ -364,6 +422,7 @@ pub fn route_until(
         subnet_nodes: sub.net.node_count(),
         subnet_edges: sub.net.edge_count(),
         bc_cached,
+        detour,
         snap_m: [so.distance_m, sd.distance_m],
         timings: Timings {
             snap_ms,

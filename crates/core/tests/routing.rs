@@ -247,3 +247,31 @@ fn zone_distances_are_kept_per_zone_set() {
     let scores = score_edges(g2, &sub, &moved, &HazardParams::default(), None);
     assert!(std::sync::Arc::ptr_eq(&scores.distances, &other));
 }
+
+/// The detour cap: a social route longer than `max_detour x L_sp` is replaced by the route
+/// under scaled-down penalties that fits, and the outcome says the cap bound.
+#[test]
+fn detour_cap_binds_and_keeps_the_route_within_it() {
+    let (g1, _, zones) = milan();
+    let cache = BcCache::new(8);
+    let mut q = query(zones, CASTELLO, VENEZIA);
+    q.params = HazardParams::preset("table1-col1").unwrap();
+    let free = route(g1, &cache, &q).unwrap();
+    assert!(!free.detour.bound && free.detour.scale == 1.0);
+    assert!(free.increment_pct > 2.0, "{}", free.increment_pct);
+    // A cap below the uncapped increment binds.
+    let cap = 1.0 + free.increment_pct / 200.0;
+    q.params.max_detour = cap;
+    let capped = route(g1, &cache, &q).unwrap();
+    assert!(capped.detour.bound);
+    assert!(capped.detour.scale < 1.0 && capped.detour.scale >= 0.0);
+    assert!(capped.social.length_m <= cap * capped.lsp_m + 1e-6);
+    assert!(capped.social.length_m >= capped.shortest.length_m - 1e-6);
+    // Under the full weights it costs at least the free social route (that one is optimal).
+    assert!(capped.social.cost >= free.social.cost - 1e-6);
+    // A cap the route already fits changes nothing.
+    q.params.max_detour = 1.0 + free.increment_pct / 100.0 + 0.01;
+    let loose = route(g1, &cache, &q).unwrap();
+    assert!(!loose.detour.bound);
+    assert_eq!(loose.social.edges, free.social.edges);
+}

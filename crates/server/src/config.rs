@@ -106,6 +106,9 @@ pub struct Routing {
     pub tile_cache_mb: f64,
     /// Largest sub-network (nodes) whose exact betweenness a request may ask for.
     pub max_bc_nodes: usize,
+    /// Default cap on the social route's length as a multiple of the shortest (0: none;
+    /// a request's `max_detour` overrides it).
+    pub max_detour: f64,
 }
 
 impl Default for Routing {
@@ -117,6 +120,7 @@ impl Default for Routing {
             bc_cache_mb: 192.0,
             tile_cache_mb: 32.0,
             max_bc_nodes: 20_000,
+            max_detour: 1.5,
         }
     }
 }
@@ -411,6 +415,9 @@ impl Routing {
         check_range("routing.bc_cache_mb", self.bc_cache_mb, 0.0, 1e6, "MiB")?;
         check_range("routing.tile_cache_mb", self.tile_cache_mb, 0.0, 1e6, "MiB")?;
         check_count("routing.max_bc_nodes", self.max_bc_nodes, 100, 10_000_000)?;
+        if self.max_detour != 0.0 {
+            check_range("routing.max_detour", self.max_detour, 1.0, 100.0, "x L_sp")?;
+        }
         Ok(())
     }
 }

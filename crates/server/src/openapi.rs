@@ -167,7 +167,9 @@ pub enum ErrorCode {
     InvalidQuery,
     /// 400: a well-formed value out of range (unknown preset or profile, NaN, ...).
     InvalidValue,
-    /// 400: more work than the configured limits allow.
+    /// 400: more work than the configured limits allow (a box over `max_box_side_m` or
+    /// `max_bc_nodes`, a scenario over the agent/step/sample/wall-time limits), refused
+    /// before any work; the message names the limit and the value.
     TooBig,
     /// 422: a point too far from the street network.
     NoSegment,
@@ -185,6 +187,8 @@ pub enum ErrorCode {
     Overloaded,
     /// 503 with `Retry-After`: the request took longer than allowed.
     Timeout,
+    /// 503 with `Retry-After`: the service is shutting down and cancelled the work.
+    ShuttingDown,
     /// 500: a bug (never expected).
     Internal,
 }
@@ -275,6 +279,10 @@ pub struct RouteBody {
     pa_radius_m: Option<f64>,
     /// Penalty for roads without a cycle lane.
     no_lane_penalty: Option<f64>,
+    /// Longest social route as a multiple of the shortest (0: no cap; default from
+    /// `routing.max_detour`, 1.5). When it binds, the penalties are scaled down until the
+    /// route fits and `meta.detour_cap` says so.
+    max_detour: Option<f64>,
     /// `per_edge` (equation 2) or `per_metre`.
     penalty: Option<String>,
     /// Factor of the `per_metre` penalty.
@@ -391,6 +399,11 @@ pub struct RouteQuery {
     seed: Option<u64>,
     /// Battery range in metres.
     battery_range_m: Option<f64>,
+    /// Longest social route as a multiple of the shortest: 0 (no cap) or 1 to 100; default
+    /// from `routing.max_detour` (1.5). When it binds, the penalties are scaled down until
+    /// the route fits, and `meta.detour_cap` says so.
+    #[param(minimum = 0.0, maximum = 100.0)]
+    max_detour: Option<f64>,
 }
 
 /// `GET /hazard-layer`, `GET /hazard-layer.png`.
@@ -551,7 +564,7 @@ fn openapi() {}
         (status = 304, description = "Unchanged (If-None-Match)"),
         (status = 400, description = "Malformed or out-of-range parameter", body = ErrorBody),
         (status = 422, description = "A point off the network, or no route", body = ErrorBody),
-        (status = 503, description = "Overloaded or timed out; see Retry-After", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
     ))]
 #[allow(dead_code)]
 fn route_get() {}
@@ -565,7 +578,7 @@ fn route_get() {}
         (status = 413, description = "Body over the limit", body = ErrorBody),
         (status = 415, description = "Not application/json", body = ErrorBody),
         (status = 422, description = "A point off the network, or no route", body = ErrorBody),
-        (status = 503, description = "Overloaded or timed out; see Retry-After", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
     ))]
 #[allow(dead_code)]
 fn route_post() {}
@@ -578,7 +591,7 @@ fn route_post() {}
         (status = 304, description = "Unchanged (If-None-Match)"),
         (status = 400, description = "Malformed, out-of-range or too large box", body = ErrorBody),
         (status = 422, description = "The box holds no network", body = ErrorBody),
-        (status = 503, description = "Overloaded or timed out; see Retry-After", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
     ))]
 #[allow(dead_code)]
 fn hazard_layer() {}
@@ -593,7 +606,7 @@ fn hazard_layer() {}
         )),
         (status = 304, description = "Unchanged (If-None-Match)"),
         (status = 400, description = "Unknown preset or out-of-range value", body = ErrorBody),
-        (status = 503, description = "Overloaded or timed out; see Retry-After", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
     ))]
 #[allow(dead_code)]
 fn simulate_get() {}
@@ -610,7 +623,7 @@ fn simulate_get() {}
         (status = 400, description = "Malformed or too large scenario", body = ErrorBody),
         (status = 413, description = "Body over the limit", body = ErrorBody),
         (status = 415, description = "Not application/json", body = ErrorBody),
-        (status = 503, description = "Overloaded or timed out; see Retry-After", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
     ))]
 #[allow(dead_code)]
 fn simulate_post() {}
@@ -622,7 +635,7 @@ fn simulate_post() {}
         (status = 200, description = "The figure", content_type = "image/png", body = Binary),
         (status = 304, description = "Unchanged (If-None-Match)"),
         (status = 400, description = "Unknown preset or out-of-range value", body = ErrorBody),
-        (status = 503, description = "Overloaded or timed out; see Retry-After", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
     ))]
 #[allow(dead_code)]
 fn simulate_png() {}
@@ -634,7 +647,7 @@ fn simulate_png() {}
         (status = 200, description = "TileJSON", body = Value),
         (status = 304, description = "Unchanged (If-None-Match)"),
         (status = 400, description = "Unknown profile", body = ErrorBody),
-        (status = 503, description = "Overloaded or timed out; see Retry-After", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
     ))]
 #[allow(dead_code)]
 fn tile_json() {}
@@ -646,7 +659,7 @@ fn tile_json() {}
         (status = 200, description = "The tile", content_type = "image/png", body = Binary),
         (status = 304, description = "Unchanged (If-None-Match)"),
         (status = 400, description = "Malformed address or unknown profile", body = ErrorBody),
-        (status = 503, description = "Overloaded or timed out; see Retry-After", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
     ))]
 #[allow(dead_code)]
 fn tile_base() {}
@@ -658,7 +671,7 @@ fn tile_base() {}
         (status = 200, description = "The tile", content_type = "image/png", body = Binary),
         (status = 304, description = "Unchanged (If-None-Match)"),
         (status = 400, description = "Malformed address", body = ErrorBody),
-        (status = 503, description = "Overloaded or timed out; see Retry-After", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
     ))]
 #[allow(dead_code)]
 fn tile_hazard() {}
@@ -671,7 +684,7 @@ fn tile_hazard() {}
         (status = 304, description = "Unchanged (If-None-Match)"),
         (status = 400, description = "Malformed or out-of-range parameter", body = ErrorBody),
         (status = 422, description = "The box holds no network", body = ErrorBody),
-        (status = 503, description = "Overloaded or timed out; see Retry-After", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
     ))]
 #[allow(dead_code)]
 fn hazard_layer_png() {}
@@ -684,7 +697,7 @@ fn hazard_layer_png() {}
         (status = 304, description = "Unchanged (If-None-Match)"),
         (status = 400, description = "Malformed or out-of-range parameter", body = ErrorBody),
         (status = 422, description = "A point off the network, or no route", body = ErrorBody),
-        (status = 503, description = "Overloaded or timed out; see Retry-After", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
     ))]
 #[allow(dead_code)]
 fn route_png() {}

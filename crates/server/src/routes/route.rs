@@ -53,8 +53,12 @@ impl RouteRequest {
         let to = p.required_point("to")?;
         let profile = p.string("profile")?.unwrap_or_else(|| "type1".into());
         profile_graph(state, &profile)?;
-        let params = p.hazard()?;
+        let mut params = p.hazard()?;
         let routing = &state.config().routing;
+        params.max_detour = p.number("max_detour")?.unwrap_or(routing.max_detour);
+        params
+            .validate()
+            .map_err(|e| AppError::InvalidValue(e.to_string()))?;
         let box_m = p.number("box_m")?.unwrap_or(routing.box_m);
         if !(500.0..=state.config().limits.max_box_side_m).contains(&box_m) {
             return Err(AppError::InvalidValue(format!(
@@ -293,6 +297,7 @@ pub fn outcome_geojson(
             "params": req.params,
             "bc": req.bc,
             "bc_cached": o.bc_cached,
+            "detour_cap": {"max": o.detour.max, "bound": o.detour.bound, "scale": round3(o.detour.scale)},
             "battery_range_m": req.battery_range_m,
             "charging_stop": stop.map(|s| json!({"name": s.name, "lat": s.at.lat, "lon": s.at.lon})),
             "zones": zones_source,
