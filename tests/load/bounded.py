@@ -228,6 +228,7 @@ def flood(binary, args):
             "load_took_s": round(t_end - (stop_at - args.seconds), 1),
             "bc_computations": s.metric("shyway_bc_computations_total"),
             "bc_cancelled": s.metric("shyway_bc_cancelled_total"),
+            "bc_cache_mb": round(s.metric('shyway_cache_bytes{kind="betweenness"}') / 2**20, 1),
             f"cpu_in_{args.settle:g}s_after_s": round(after, 2),
             "rss_start_mb": round(rss0),
             "rss_peak_mb": round(peak[0]),
@@ -248,7 +249,7 @@ def big_zone(binary, args):
             # A wiggly ring of about 600 m radius around the Duomo.
             r = 600 + 40 * math.sin(17 * a)
             lat, lon = offset(*MILAN, r * math.cos(a), r * math.sin(a))
-            ring.append([round(lon, 7), round(lat, 7)])
+            ring.append([round(lon, 5), round(lat, 5)])
         ring.append(ring[0])
         body = json.dumps(
             {
@@ -264,7 +265,8 @@ def big_zone(binary, args):
                         }
                     ],
                 },
-            }
+            },
+            separators=(",", ":"),
         ).encode()
         c0 = s.cpu_s()
         st, dt, resp = get(

@@ -1325,6 +1325,9 @@ fn add_chains(
     node_acc[r as usize] += fold_tmp[0].1;
 }
 
+/// Raw (unscaled) pair sums and node sums (by external id).
+pub(crate) type RawSums = (Vec<f64>, Vec<f64>);
+
 /// Raw (unscaled) pair and node sums over `sources` (external ids); node
 /// sums are returned by external id.
 fn raw_sums(
@@ -1332,7 +1335,7 @@ fn raw_sums(
     sources: &[u32],
     strategy: Strategy,
     cancel: &Cancel,
-) -> Result<(Vec<f64>, Vec<f64>), Cancelled> {
+) -> Result<RawSums, Cancelled> {
     sum_over(
         g,
         strategy,
@@ -1352,7 +1355,7 @@ fn raw_sums_folded(
     fold: &Folding,
     strategy: Strategy,
     cancel: &Cancel,
-) -> Result<(Vec<f64>, Vec<f64>), Cancelled> {
+) -> Result<RawSums, Cancelled> {
     sum_over(
         g,
         strategy,
@@ -1372,7 +1375,7 @@ fn sum_over(
     items: usize,
     cancel: &Cancel,
     work: impl Fn(&mut Scratch, usize, &mut [f64], &mut [f64]) + Sync,
-) -> Result<(Vec<f64>, Vec<f64>), Cancelled> {
+) -> Result<RawSums, Cancelled> {
     sum_over_chunks(
         g,
         items,
@@ -1402,7 +1405,7 @@ fn sum_over_chunks<S>(
     cancel: &Cancel,
     new_scratch: impl Fn() -> S + Sync + Send,
     work: impl Fn(&mut S, std::ops::Range<usize>, &mut [f64], &mut [f64]) + Sync + Send,
-) -> Result<(Vec<f64>, Vec<f64>), Cancelled> {
+) -> Result<RawSums, Cancelled> {
     let pairs = g.rev.len();
     let n = g.n;
     if items == 0 {
@@ -2047,9 +2050,8 @@ mod tests {
             });
             // Either it finished before the cancel (a fast machine) with the usual
             // values, or it stopped.
-            match r {
-                Ok((b, _)) => assert_eq!(b, betweenness_with(&g, force)),
-                Err(Cancelled) => {}
+            if let Ok((b, _)) = r {
+                assert_eq!(b, betweenness_with(&g, force));
             }
             assert!(betweenness_and_stats_until(&g, force, &root).is_err());
         }

@@ -614,7 +614,7 @@ fn intersections(
             continue;
         }
         report.row(kind, tag_ts).objects += 1;
-        if !info.get(&n.id).is_some_and(|i| i.arms > 0) {
+        if info.get(&n.id).is_none_or(|i| i.arms == 0) {
             report.leave_out(kind, tag_ts, "signal not on a road");
             continue;
         }

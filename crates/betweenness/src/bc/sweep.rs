@@ -462,7 +462,7 @@ pub(super) fn raw_sums_swept(
     fold: &Folding,
     strategy: Strategy,
     cancel: &Cancel,
-) -> Result<((Vec<f64>, Vec<f64>), SweepStats), Cancelled> {
+) -> Result<(super::RawSums, SweepStats), Cancelled> {
     let mut stats = SweepStats {
         groups: fold.groups(),
         ..SweepStats::default()

@@ -303,7 +303,7 @@ async fn off_executor<F>(state: &AppState, f: F) -> Result<Response, SimulateErr
 where
     F: FnOnce(&shyway_core::Cancel) -> Result<Response, AppError> + Send + 'static,
 {
-    Ok(state.work().run("simulation", f).await?)
+    state.work().run("simulation", f).await
 }
 
 async fn preset_response(
@@ -415,8 +415,7 @@ pub async fn post_simulate(
     if !is_json(&headers) {
         return Err(AppError::UnsupportedMediaType(
             "POST /simulate takes a scenario as Content-Type: application/json".into(),
-        )
-        .into());
+        ));
     }
     let cfg = &state.config().limits;
     let limits = limits_of(cfg);
