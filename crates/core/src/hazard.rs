@@ -4,10 +4,13 @@
 //! `score x L_sp` metres (the study's form) or `score x length x factor` metres
 //! (the length-proportional variant).
 
-use crate::geometry::{LocalFrame, point_polyline_distance};
+use crate::geometry::{LocalFrame, LonLat, point_polyline_distance, point_segment_distance};
 use crate::graph::Edge;
 use crate::zones::{ZoneKind, ZoneShape, Zones};
+use rstar::primitives::{GeomWithData, Rectangle};
+use rstar::{AABB, PointDistance, RTree, RTreeObject};
 use serde::{Deserialize, Serialize};
+use std::sync::OnceLock;
 
 /// How an edge's score turns into extra cost.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -175,11 +178,262 @@ pub struct ZoneDistances {
 }
 
 /// Zones projected into a local frame, ready for many distance queries.
+///
+/// The geometry sits in R-trees (built on first use): shared-space points and polygon
+/// ring segments, polygon envelopes for containment, and intersection points. A query
+/// bounds the answer by nearest-neighbour searches from the edge's vertices, then measures
+/// exactly only the pieces within that bound, so the distances are those of a scan over
+/// every zone at a cost that grows with the zones near the edge, not with all of them.
 #[derive(Debug)]
 pub struct ProjectedZones {
     shared_points: Vec<[f64; 2]>,
-    shared_polygons: Vec<geo::Polygon<f64>>,
+    /// Rings (exterior first, then holes) of each shared-space polygon, in the frame.
+    shared_polygons: Vec<Vec<Vec<[f64; 2]>>>,
     intersections: Vec<[f64; 2]>,
+    shared_index: OnceLock<SharedIndex>,
+    intersection_index: OnceLock<RTree<GeomWithData<[f64; 2], usize>>>,
+}
+
+/// A piece of shared-space geometry: a zone point (`a == b`) or a segment of a polygon
+/// ring, with the polygon and ring it belongs to.
+#[derive(Debug, Clone, Copy)]
+struct Piece {
+    a: [f64; 2],
+    b: [f64; 2],
+    /// `(polygon, ring)` for a ring segment, `None` for a zone point.
+    ring: Option<(u32, u32)>,
+}
+
+impl Piece {
+    /// Distance to segment `p`-`q` (a point when `p == q`).
+    fn segment_distance(&self, p: [f64; 2], q: [f64; 2]) -> f64 {
+        match self.ring {
+            None => point_segment_distance(self.a, p, q),
+            Some(_) => segment_segment_distance(self.a, self.b, p, q),
+        }
+    }
+
+    /// Distance to point `p`.
+    fn point_distance(&self, p: [f64; 2]) -> f64 {
+        match self.ring {
+            None => ((p[0] - self.a[0]).powi(2) + (p[1] - self.a[1]).powi(2)).sqrt(),
+            Some(_) => point_segment_distance(p, self.a, self.b),
+        }
+    }
+}
+
+impl RTreeObject for Piece {
+    type Envelope = AABB<[f64; 2]>;
+
+    fn envelope(&self) -> Self::Envelope {
+        AABB::from_corners(self.a, self.b)
+    }
+}
+
+impl PointDistance for Piece {
+    fn distance_2(&self, p: &[f64; 2]) -> f64 {
+        self.point_distance(*p).powi(2)
+    }
+}
+
+/// The shared-space R-trees.
+#[derive(Debug)]
+struct SharedIndex {
+    pieces: RTree<Piece>,
+    /// Each polygon's envelope, with the polygon's index.
+    envelopes: RTree<GeomWithData<Rectangle<[f64; 2]>, u32>>,
+}
+
+impl SharedIndex {
+    fn build(points: &[[f64; 2]], polygons: &[Vec<Vec<[f64; 2]>>]) -> Self {
+        let mut pieces: Vec<Piece> = points
+            .iter()
+            .map(|&a| Piece {
+                a,
+                b: a,
+                ring: None,
+            })
+            .collect();
+        let mut envelopes = Vec::with_capacity(polygons.len());
+        for (pi, rings) in polygons.iter().enumerate() {
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for (ri, ring) in rings.iter().enumerate() {
+                for p in ring {
+                    lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+                    hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+                }
+                let ring_id = Some((pi as u32, ri as u32));
+                pieces.extend(closed_segments(ring).map(|(a, b)| Piece {
+                    a,
+                    b,
+                    ring: ring_id,
+                }));
+            }
+            if lo[0] <= hi[0] {
+                envelopes.push(GeomWithData::new(
+                    Rectangle::from_corners(lo, hi),
+                    pi as u32,
+                ));
+            }
+        }
+        Self {
+            pieces: RTree::bulk_load(pieces),
+            envelopes: RTree::bulk_load(envelopes),
+        }
+    }
+
+    /// True when `p` is strictly inside a polygon: inside its exterior ring and in none
+    /// of its holes, by the winding number of each ring (as geo's point-in-polygon).
+    /// Only the ring segments crossing the ray from `p` eastwards are looked at.
+    fn inside(&self, p: [f64; 2]) -> bool {
+        self.envelopes.locate_all_at_point(&p).any(|env| {
+            let polygon = env.data;
+            let ray = AABB::from_corners(p, [env.geom().upper()[0], p[1]]);
+            let mut winding: Vec<(u32, i32)> = Vec::new();
+            for piece in self.pieces.locate_in_envelope_intersecting(&ray) {
+                let Some((pi, ri)) = piece.ring else { continue };
+                if pi != polygon {
+                    continue;
+                }
+                let w = crossing(piece.a, piece.b, p);
+                if w != 0 {
+                    match winding.iter_mut().find(|(r, _)| *r == ri) {
+                        Some((_, n)) => *n += w,
+                        None => winding.push((ri, w)),
+                    }
+                }
+            }
+            let of = |ring| winding.iter().find(|(r, _)| *r == ring).map_or(0, |w| w.1);
+            of(0) != 0 && winding.iter().all(|&(r, n)| r == 0 || n == 0)
+        })
+    }
+
+    /// Distance from a polyline to the nearest shared space, 0 inside a polygon.
+    fn line_distance(&self, line: &[[f64; 2]]) -> f64 {
+        let Some(&first) = line.first() else {
+            return f64::INFINITY;
+        };
+        if self.pieces.size() == 0 {
+            return f64::INFINITY;
+        }
+        if self.inside(first) {
+            return 0.0;
+        }
+        if line.len() == 1 {
+            return self.point_distance(first);
+        }
+        nearest_to_line(&self.pieces, line, |piece, p, q| {
+            piece.segment_distance(p, q)
+        })
+    }
+
+    /// Distance from a point to the nearest shared space, 0 inside a polygon.
+    fn point_distance(&self, p: [f64; 2]) -> f64 {
+        if self.inside(p) {
+            return 0.0;
+        }
+        // Not `nearest_neighbor`: its min-max pruning compares our segment distances with
+        // envelope corner distances computed another way, and a last-bit difference can
+        // drop the nearest piece. The iterator prunes by envelope distance only.
+        self.pieces
+            .nearest_neighbor_iter(&p)
+            .next()
+            .map_or(f64::INFINITY, |piece| piece.point_distance(p))
+    }
+}
+
+/// The minimum of `dist(item, segment)` over the items of `tree` and the segments of
+/// `line` (two vertices or more), measuring only the items that can be nearest: the
+/// nearest neighbours of the vertices bound the answer, and each segment looks at the
+/// items whose envelope is within the best distance found so far.
+fn nearest_to_line<T>(
+    tree: &RTree<T>,
+    line: &[[f64; 2]],
+    dist: impl Fn(&T, [f64; 2], [f64; 2]) -> f64,
+) -> f64
+where
+    T: RTreeObject<Envelope = AABB<[f64; 2]>> + PointDistance,
+{
+    // `nearest_neighbor` may, by a rounding difference, answer a slightly farther item
+    // (see `SharedIndex::point_distance`): that loosens the bound, it does not break it.
+    let bound = line
+        .iter()
+        .filter_map(|v| tree.nearest_neighbor(v).map(|t| t.distance_2(v).sqrt()))
+        .fold(f64::INFINITY, f64::min);
+    // The bound only prunes; a little slack keeps rounding from pruning the nearest item.
+    let bound = bound * (1.0 + 1e-9) + 1e-9;
+    let mut best = f64::INFINITY;
+    for w in line.windows(2) {
+        let r = best.min(bound);
+        let env = AABB::from_corners(
+            [w[0][0].min(w[1][0]) - r, w[0][1].min(w[1][1]) - r],
+            [w[0][0].max(w[1][0]) + r, w[0][1].max(w[1][1]) + r],
+        );
+        for item in tree.locate_in_envelope_intersecting(&env) {
+            best = best.min(dist(item, w[0], w[1]));
+        }
+        if best == 0.0 {
+            break;
+        }
+    }
+    best
+}
+
+/// The segments of a ring, closed as geo closes it (last vertex back to the first).
+fn closed_segments(ring: &[[f64; 2]]) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
+    let closing = match (ring.first(), ring.last()) {
+        (Some(&f), Some(&l)) if ring.len() > 1 && f != l => Some((l, f)),
+        _ => None,
+    };
+    ring.windows(2).map(|w| (w[0], w[1])).chain(closing)
+}
+
+/// `(b - a) x (p - a)`: positive when `p` is left of `a -> b`.
+fn cross(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
+    (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+}
+
+/// The winding-number contribution of ring segment `a -> b` for point `p`: +1 for an
+/// upward crossing of the eastward ray from `p`, -1 for a downward one (geo's rules).
+fn crossing(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> i32 {
+    if a[1] <= p[1] {
+        if b[1] > p[1] && cross(a, b, p) > 0.0 {
+            return 1;
+        }
+    } else if b[1] <= p[1] && cross(a, b, p) < 0.0 {
+        return -1;
+    }
+    0
+}
+
+/// True when segments `a`-`b` and `c`-`d` share a point.
+fn segments_intersect(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
+    let (d1, d2) = (cross(c, d, a), cross(c, d, b));
+    let (d3, d4) = (cross(a, b, c), cross(a, b, d));
+    let on = |p: [f64; 2], q: [f64; 2], x: [f64; 2]| {
+        p[0].min(q[0]) <= x[0]
+            && x[0] <= p[0].max(q[0])
+            && p[1].min(q[1]) <= x[1]
+            && x[1] <= p[1].max(q[1])
+    };
+    ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+        || (d1 == 0.0 && on(c, d, a))
+        || (d2 == 0.0 && on(c, d, b))
+        || (d3 == 0.0 && on(a, b, c))
+        || (d4 == 0.0 && on(a, b, d))
+}
+
+/// Distance between segments `a`-`b` and `c`-`d`: 0 when they meet, else the nearest
+/// endpoint-to-segment distance.
+fn segment_segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
+    if segments_intersect(a, b, c, d) {
+        return 0.0;
+    }
+    point_segment_distance(a, c, d)
+        .min(point_segment_distance(b, c, d))
+        .min(point_segment_distance(c, a, b))
+        .min(point_segment_distance(d, a, b))
 }
 
 impl ProjectedZones {
@@ -189,6 +443,8 @@ impl ProjectedZones {
             shared_points: Vec::new(),
             shared_polygons: Vec::new(),
             intersections: Vec::new(),
+            shared_index: OnceLock::new(),
+            intersection_index: OnceLock::new(),
         };
         for z in &zones.zones {
             match (&z.shape, z.kind) {
@@ -199,20 +455,12 @@ impl ProjectedZones {
                     out.intersections.push(frame.project(*p))
                 }
                 (ZoneShape::Polygon(rings), ZoneKind::SharedSpace) => {
-                    let ring = |r: &Vec<crate::LonLat>| {
-                        geo::LineString::from(
-                            r.iter()
-                                .map(|p| {
-                                    let [x, y] = frame.project(*p);
-                                    geo::coord! { x: x, y: y }
-                                })
-                                .collect::<Vec<_>>(),
-                        )
-                    };
-                    out.shared_polygons.push(geo::Polygon::new(
-                        ring(&rings[0]),
-                        rings[1..].iter().map(ring).collect(),
-                    ));
+                    out.shared_polygons.push(
+                        rings
+                            .iter()
+                            .map(|r| r.iter().map(|p| frame.project(*p)).collect())
+                            .collect(),
+                    );
                 }
                 _ => {}
             }
@@ -220,44 +468,406 @@ impl ProjectedZones {
         out
     }
 
+    fn shared(&self) -> &SharedIndex {
+        self.shared_index
+            .get_or_init(|| SharedIndex::build(&self.shared_points, &self.shared_polygons))
+    }
+
+    fn intersection_tree(&self) -> &RTree<GeomWithData<[f64; 2], usize>> {
+        self.intersection_index.get_or_init(|| {
+            RTree::bulk_load(
+                self.intersections
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &p)| GeomWithData::new(p, i))
+                    .collect(),
+            )
+        })
+    }
+
     /// Distances from an edge to the nearest zones.
     pub fn distances(&self, edge: &Edge, frame: &LocalFrame) -> ZoneDistances {
         let line: Vec<[f64; 2]> = edge.geometry.iter().map(|p| frame.project(*p)).collect();
-        let nearest = |pts: &[[f64; 2]]| {
-            pts.iter()
-                .map(|p| point_polyline_distance(*p, &line))
-                .fold(f64::INFINITY, f64::min)
+        self.line_distances(&line)
+    }
+
+    /// Distances from a polyline in the frame to the nearest zones.
+    fn line_distances(&self, line: &[[f64; 2]]) -> ZoneDistances {
+        let tree = self.intersection_tree();
+        let intersection_m = match line {
+            _ if tree.size() == 0 => f64::INFINITY,
+            [] => f64::INFINITY,
+            [only] => tree
+                .nearest_neighbor(only)
+                .map_or(f64::INFINITY, |p| point_polyline_distance(*p.geom(), line)),
+            _ => nearest_to_line(tree, line, |p, a, b| {
+                point_segment_distance(*p.geom(), a, b)
+            }),
         };
-        let mut shared = nearest(&self.shared_points);
-        if !self.shared_polygons.is_empty() {
-            use geo::{Distance, Euclidean};
-            let ls = geo::LineString::from(
-                line.iter()
-                    .map(|&[x, y]| geo::coord! { x: x, y: y })
-                    .collect::<Vec<_>>(),
-            );
-            for poly in &self.shared_polygons {
-                shared = shared.min(Euclidean.distance(&ls, poly));
-            }
-        }
         ZoneDistances {
-            shared_space_m: shared,
-            intersection_m: nearest(&self.intersections),
+            shared_space_m: self.shared().line_distance(line),
+            intersection_m,
+        }
+    }
+
+    /// Distances from a point to the nearest zones, with the semantics of
+    /// [`ProjectedZones::distances`] (0 inside a polygon, the hole's outline inside a hole).
+    pub fn point_distances(&self, p: LonLat, frame: &LocalFrame) -> ZoneDistances {
+        self.xy_distances(frame.project(p))
+    }
+
+    fn xy_distances(&self, p: [f64; 2]) -> ZoneDistances {
+        ZoneDistances {
+            shared_space_m: self.shared().point_distance(p),
+            intersection_m: self
+                .intersection_tree()
+                .nearest_neighbor(&p)
+                .map_or(f64::INFINITY, |q| point_polyline_distance(*q.geom(), &[p])),
         }
     }
 
     /// The intersection points within `radius_m` of an edge, by index.
     pub fn intersections_near(&self, edge: &Edge, frame: &LocalFrame, radius_m: f64) -> Vec<usize> {
         let line: Vec<[f64; 2]> = edge.geometry.iter().map(|p| frame.project(*p)).collect();
-        (0..self.intersections.len())
-            .filter(|&i| point_polyline_distance(self.intersections[i], &line) < radius_m)
-            .collect()
+        self.intersections_near_line(&line, radius_m)
+    }
+
+    fn intersections_near_line(&self, line: &[[f64; 2]], radius_m: f64) -> Vec<usize> {
+        if line.is_empty() || radius_m.is_nan() || radius_m <= 0.0 {
+            return Vec::new();
+        }
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in line {
+            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+        }
+        let env = AABB::from_corners(
+            [lo[0] - radius_m, lo[1] - radius_m],
+            [hi[0] + radius_m, hi[1] + radius_m],
+        );
+        let mut near: Vec<usize> = self
+            .intersection_tree()
+            .locate_in_envelope_intersecting(&env)
+            .filter(|p| point_polyline_distance(*p.geom(), line) < radius_m)
+            .map(|p| p.data)
+            .collect();
+        near.sort_unstable();
+        near
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::zones::{Zone, ZoneSource};
+    use proptest::prelude::*;
+
+    /// The scan over every zone that [`ProjectedZones`] replaced, kept as the reference.
+    struct BruteZones {
+        shared_points: Vec<[f64; 2]>,
+        shared_polygons: Vec<geo::Polygon<f64>>,
+        intersections: Vec<[f64; 2]>,
+    }
+
+    impl BruteZones {
+        fn new(zones: &Zones, frame: &LocalFrame) -> Self {
+            let mut out = BruteZones {
+                shared_points: Vec::new(),
+                shared_polygons: Vec::new(),
+                intersections: Vec::new(),
+            };
+            for z in &zones.zones {
+                match (&z.shape, z.kind) {
+                    (ZoneShape::Point(p), ZoneKind::SharedSpace) => {
+                        out.shared_points.push(frame.project(*p))
+                    }
+                    (ZoneShape::Point(p), ZoneKind::Intersection) => {
+                        out.intersections.push(frame.project(*p))
+                    }
+                    (ZoneShape::Polygon(rings), ZoneKind::SharedSpace) => {
+                        let ring = |r: &Vec<LonLat>| {
+                            geo::LineString::from(
+                                r.iter()
+                                    .map(|p| {
+                                        let [x, y] = frame.project(*p);
+                                        geo::coord! { x: x, y: y }
+                                    })
+                                    .collect::<Vec<_>>(),
+                            )
+                        };
+                        out.shared_polygons.push(geo::Polygon::new(
+                            ring(&rings[0]),
+                            rings[1..].iter().map(ring).collect(),
+                        ));
+                    }
+                    _ => {}
+                }
+            }
+            out
+        }
+
+        fn line_distances(&self, line: &[[f64; 2]]) -> ZoneDistances {
+            let nearest = |pts: &[[f64; 2]]| {
+                pts.iter()
+                    .map(|p| point_polyline_distance(*p, line))
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let mut shared = nearest(&self.shared_points);
+            if !self.shared_polygons.is_empty() {
+                use geo::{Distance, Euclidean};
+                let ls = geo::LineString::from(
+                    line.iter()
+                        .map(|&[x, y]| geo::coord! { x: x, y: y })
+                        .collect::<Vec<_>>(),
+                );
+                for poly in &self.shared_polygons {
+                    shared = shared.min(Euclidean.distance(&ls, poly));
+                }
+            }
+            ZoneDistances {
+                shared_space_m: shared,
+                intersection_m: nearest(&self.intersections),
+            }
+        }
+
+        fn xy_distances(&self, p: [f64; 2]) -> ZoneDistances {
+            use geo::{Distance, Euclidean};
+            let near = |pts: &[[f64; 2]]| {
+                pts.iter()
+                    .map(|q| point_polyline_distance(*q, &[p]))
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let point = geo::Point::new(p[0], p[1]);
+            ZoneDistances {
+                shared_space_m: self
+                    .shared_polygons
+                    .iter()
+                    .map(|poly| Euclidean.distance(&point, poly))
+                    .fold(near(&self.shared_points), f64::min),
+                intersection_m: near(&self.intersections),
+            }
+        }
+
+        fn intersections_near_line(&self, line: &[[f64; 2]], radius_m: f64) -> Vec<usize> {
+            (0..self.intersections.len())
+                .filter(|&i| point_polyline_distance(self.intersections[i], line) < radius_m)
+                .collect()
+        }
+    }
+
+    fn porto() -> LocalFrame {
+        LocalFrame::new(LonLat::new(-8.61, 41.15))
+    }
+
+    /// A star-shaped ring around `c`: `n` vertices at jittered, evenly spaced angles,
+    /// radii in `[r / 2, r]`; with n >= 5 it holds the disk of radius `r / 4` around `c`.
+    fn star(c: [f64; 2], r: f64, jitter: &[(f64, f64)]) -> Vec<[f64; 2]> {
+        let n = jitter.len() as f64;
+        let mut ring: Vec<[f64; 2]> = jitter
+            .iter()
+            .enumerate()
+            .map(|(i, &(ja, jr))| {
+                let a = (i as f64 + 0.3 * ja) * std::f64::consts::TAU / n;
+                let rr = r * (0.5 + 0.5 * jr);
+                [c[0] + rr * a.cos(), c[1] + rr * a.sin()]
+            })
+            .collect();
+        ring.push(ring[0]);
+        ring
+    }
+
+    #[derive(Debug, Clone)]
+    struct PolySpec {
+        c: [f64; 2],
+        r: f64,
+        outer: Vec<(f64, f64)>,
+        holes: usize,
+        hole: Vec<(f64, f64)>,
+    }
+
+    impl PolySpec {
+        /// Exterior ring, then 0 to 2 holes inside the `r / 4` disk.
+        fn rings(&self) -> Vec<Vec<[f64; 2]>> {
+            let mut rings = vec![star(self.c, self.r, &self.outer)];
+            let h = |dx: f64, hr: f64| star([self.c[0] + dx, self.c[1]], hr, &self.hole);
+            match self.holes {
+                1 => rings.push(h(0.0, 0.2 * self.r)),
+                2 => {
+                    rings.push(h(-0.12 * self.r, 0.1 * self.r));
+                    rings.push(h(0.12 * self.r, 0.1 * self.r));
+                }
+                _ => {}
+            }
+            rings
+        }
+    }
+
+    fn unit() -> impl Strategy<Value = (f64, f64)> {
+        (-1.0..1.0f64, 0.0..1.0f64)
+    }
+
+    fn poly_spec() -> impl Strategy<Value = PolySpec> {
+        (
+            (-400.0..400.0f64, -400.0..400.0f64),
+            10.0..250.0f64,
+            prop::collection::vec(unit(), 5..14),
+            0..3usize,
+            prop::collection::vec(unit(), 5..9),
+        )
+            .prop_map(|((x, y), r, outer, holes, hole)| PolySpec {
+                c: [x, y],
+                r,
+                outer,
+                holes,
+                hole,
+            })
+    }
+
+    fn xy() -> impl Strategy<Value = [f64; 2]> {
+        (-600.0..600.0f64, -600.0..600.0f64).prop_map(|(x, y)| [x, y])
+    }
+
+    /// A polyline of 1 to 5 vertices as steps from its start.
+    fn shape() -> impl Strategy<Value = Vec<[f64; 2]>> {
+        prop::collection::vec((-120.0..120.0f64, -120.0..120.0f64), 0..5).prop_map(|steps| {
+            let mut at = [0.0, 0.0];
+            let mut line = vec![at];
+            for (dx, dy) in steps {
+                at = [at[0] + dx, at[1] + dy];
+                line.push(at);
+            }
+            line
+        })
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        a == b || (a - b).abs() <= 1e-9
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+
+        /// The indexed distances equal the scan over every zone: points, polygons with
+        /// holes, edges crossing, inside (in the body or a hole) and outside polygons,
+        /// and edges through zone vertices and points.
+        #[test]
+        fn indexed_distances_equal_brute_force(
+            points in prop::collection::vec(xy(), 0..6),
+            polys in prop::collection::vec(poly_spec(), 0..4),
+            inters in prop::collection::vec(xy(), 0..6),
+            starts in prop::collection::vec(xy(), 1..6),
+            shapes in prop::collection::vec(shape(), 1..5),
+            radius in 1.0..300.0f64,
+        ) {
+            let frame = porto();
+            let mut zones = Vec::new();
+            let mut zone = |kind, shape| zones.push(Zone { kind, name: None, shape });
+            let ll = |p: [f64; 2]| frame.unproject(p);
+            for (i, &p) in points.iter().enumerate() {
+                zone(ZoneKind::SharedSpace, ZoneShape::Point(ll(p)));
+                if i == 0 {
+                    // Coincident zones.
+                    zone(ZoneKind::SharedSpace, ZoneShape::Point(ll(p)));
+                }
+            }
+            for p in &polys {
+                let rings = p.rings().iter().map(|r| r.iter().map(|&q| ll(q)).collect()).collect();
+                zone(ZoneKind::SharedSpace, ZoneShape::Polygon(rings));
+            }
+            for &p in &inters {
+                zone(ZoneKind::Intersection, ZoneShape::Point(ll(p)));
+                zone(ZoneKind::ChargingStation, ZoneShape::Point(ll(p)));
+            }
+            let zones = Zones { zones, source: ZoneSource::Request };
+            let indexed = ProjectedZones::new(&zones, &frame);
+            let brute = BruteZones::new(&zones, &frame);
+
+            // Where edges start: random points, polygon centres (in a hole or the body),
+            // between holes, polygon vertices and zone points.
+            let mut origins = starts.clone();
+            for p in &polys {
+                origins.push(p.c);
+                origins.push([p.c[0], p.c[1] + 0.22 * p.r]);
+                origins.push([p.c[0] + 0.12 * p.r, p.c[1]]);
+                let rings = p.rings();
+                origins.push(rings[0][0]);
+                origins.push(rings.last().expect("a ring")[2]);
+            }
+            origins.extend(points.iter().copied());
+            origins.extend(inters.iter().copied());
+            let mut lines: Vec<Vec<[f64; 2]>> = Vec::new();
+            for o in &origins {
+                for s in &shapes {
+                    lines.push(s.iter().map(|d| [o[0] + d[0], o[1] + d[1]]).collect());
+                    // Scaled down: stays inside a hole or the body.
+                    lines.push(s.iter().map(|d| [o[0] + d[0] * 0.01, o[1] + d[1] * 0.01]).collect());
+                }
+            }
+            for p in &polys {
+                // Along the outline: from vertex to vertex, and a vertex repeated.
+                let r = &p.rings()[0];
+                lines.push(vec![r[0], r[2]]);
+                lines.push(vec![r[1], r[1], r[3]]);
+            }
+            for line in &lines {
+                // Only where geo can answer (it panics on one-vertex lines).
+                if line.len() < 2 {
+                    continue;
+                }
+                let (a, b) = (indexed.line_distances(line), brute.line_distances(line));
+                prop_assert!(close(a.shared_space_m, b.shared_space_m), "{line:?}: {a:?} vs {b:?}");
+                prop_assert_eq!(a.intersection_m, b.intersection_m);
+                prop_assert_eq!(
+                    indexed.intersections_near_line(line, radius),
+                    brute.intersections_near_line(line, radius)
+                );
+                for &v in line {
+                    let (a, b) = (indexed.xy_distances(v), brute.xy_distances(v));
+                    prop_assert!(close(a.shared_space_m, b.shared_space_m), "{v:?}: {a:?} vs {b:?}");
+                    prop_assert_eq!(a.intersection_m, b.intersection_m);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn no_zones_of_a_kind_is_infinitely_far() {
+        let frame = porto();
+        let empty = ProjectedZones::new(&Zones::empty(ZoneSource::Request), &frame);
+        let line = [[0.0, 0.0], [10.0, 0.0]];
+        let d = empty.line_distances(&line);
+        assert_eq!(d.shared_space_m, f64::INFINITY);
+        assert_eq!(d.intersection_m, f64::INFINITY);
+        assert_eq!(empty.xy_distances([0.0, 0.0]), d);
+        assert!(empty.intersections_near_line(&line, 100.0).is_empty());
+    }
+
+    #[test]
+    fn inside_a_polygon_is_zero_and_inside_a_hole_is_the_hole_outline() {
+        let frame = porto();
+        let square = |h: f64| {
+            vec![[-h, -h], [h, -h], [h, h], [-h, h], [-h, -h]]
+                .into_iter()
+                .map(|p| frame.unproject(p))
+                .collect::<Vec<_>>()
+        };
+        let zones = Zones {
+            zones: vec![Zone {
+                kind: ZoneKind::SharedSpace,
+                name: None,
+                shape: ZoneShape::Polygon(vec![square(100.0), square(10.0)]),
+            }],
+            source: ZoneSource::Request,
+        };
+        let z = ProjectedZones::new(&zones, &frame);
+        let d = |line: &[[f64; 2]]| z.line_distances(line).shared_space_m;
+        assert_eq!(d(&[[50.0, 50.0], [60.0, 50.0]]), 0.0);
+        assert!((d(&[[0.0, 0.0], [2.0, 0.0]]) - 8.0).abs() < 1e-6);
+        assert!((d(&[[150.0, 0.0], [150.0, 10.0]]) - 50.0).abs() < 1e-6);
+        assert!((z.xy_distances([0.0, 1.0]).shared_space_m - 9.0).abs() < 1e-6);
+        assert_eq!(z.xy_distances([-50.0, 70.0]).shared_space_m, 0.0);
+        assert!((z.xy_distances([0.0, -130.0]).shared_space_m - 30.0).abs() < 1e-6);
+    }
 
     #[test]
     fn bands_follow_table1_column2() {
