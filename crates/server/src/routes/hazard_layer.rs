@@ -12,7 +12,8 @@ use axum::extract::{RawQuery, State};
 use axum::http::HeaderMap;
 use axum::response::{IntoResponse, Response};
 use serde_json::{Value, json};
-use shyway_core::geometry::{LocalFrame, haversine_m};
+use shyway_core::geometry::LocalFrame;
+use shyway_core::hazard::ProjectedZones;
 use shyway_core::route::{SubnetBc, score_edges};
 use shyway_core::subnet::SquareBox;
 use shyway_core::zones::{ZoneKind, ZoneShape, Zones};
@@ -165,29 +166,12 @@ fn node_features(
     params: &HazardParams,
 ) -> Vec<Value> {
     let frame = LocalFrame::new(sub.square.center);
-    let project = |p: LonLat| frame.project(p);
-    let shared: Vec<&shyway_core::Zone> = zones.of_kind(ZoneKind::SharedSpace).collect();
-    let inter: Vec<LonLat> = zones
-        .of_kind(ZoneKind::Intersection)
-        .map(|z| z.anchor())
-        .collect();
+    let projected = ProjectedZones::new(zones, &frame);
     let mut out = Vec::new();
     for &n in &sub.net.nodes {
         let pos = graph.node(n).pos;
-        let dz = shared
-            .iter()
-            .map(|z| match &z.shape {
-                ZoneShape::Point(c) => haversine_m(pos, *c),
-                ZoneShape::Polygon(rings) => {
-                    let ring: Vec<[f64; 2]> = rings[0].iter().map(|p| project(*p)).collect();
-                    shyway_core::geometry::point_polyline_distance(project(pos), &ring)
-                }
-            })
-            .fold(f64::INFINITY, f64::min);
-        let di = inter
-            .iter()
-            .map(|c| haversine_m(pos, *c))
-            .fold(f64::INFINITY, f64::min);
+        let d = projected.point_distances(pos, &frame);
+        let (dz, di) = (d.shared_space_m, d.intersection_m);
         let class = match params.band_of(dz) {
             Some(0) => "zone_100",
             Some(1) => "zone_200",
