@@ -8,8 +8,9 @@ use crate::geometry::{LocalFrame, LonLat, point_polyline_distance, point_segment
 use crate::graph::Edge;
 use crate::zones::{ZoneKind, ZoneShape, Zones};
 use rstar::primitives::{GeomWithData, Rectangle};
-use rstar::{AABB, PointDistance, RTree, RTreeObject};
+use rstar::{AABB, Envelope, PointDistance, RTree, RTreeObject, SelectionFunction};
 use serde::{Deserialize, Serialize};
+use std::cell::Cell;
 use std::sync::OnceLock;
 
 /// How an edge's score turns into extra cost.
@@ -342,10 +343,15 @@ impl SharedIndex {
     }
 }
 
+/// Up to this many items [`nearest_to_line`] measures them all.
+const SCAN_UP_TO: usize = 32;
+
 /// The minimum of `dist(item, segment)` over the items of `tree` and the segments of
 /// `line` (two vertices or more), measuring only the items that can be nearest: the
-/// nearest neighbours of the vertices bound the answer, and each segment looks at the
-/// items whose envelope is within the best distance found so far.
+/// nearest neighbours of the vertices bound the answer, and each segment descends only
+/// into the tree nodes whose envelope lies within the best distance found so far of
+/// the segment (a capsule around it, not a box: a box of that half-width would take in
+/// most of a large ring seen from afar).
 fn nearest_to_line<T>(
     tree: &RTree<T>,
     line: &[[f64; 2]],
@@ -354,29 +360,87 @@ fn nearest_to_line<T>(
 where
     T: RTreeObject<Envelope = AABB<[f64; 2]>> + PointDistance,
 {
+    // A few items (Milan's 15 points): a plain scan beats the tree searches.
+    if tree.size() <= SCAN_UP_TO {
+        let mut best = f64::INFINITY;
+        for item in tree.iter() {
+            for w in line.windows(2) {
+                best = best.min(dist(item, w[0], w[1]));
+            }
+        }
+        return best;
+    }
     // `nearest_neighbor` may, by a rounding difference, answer a slightly farther item
     // (see `SharedIndex::point_distance`): that loosens the bound, it does not break it.
     let bound = line
         .iter()
         .filter_map(|v| tree.nearest_neighbor(v).map(|t| t.distance_2(v).sqrt()))
         .fold(f64::INFINITY, f64::min);
-    // The bound only prunes; a little slack keeps rounding from pruning the nearest item.
-    let bound = bound * (1.0 + 1e-9) + 1e-9;
     let mut best = f64::INFINITY;
+    // The threshold only prunes; a little slack keeps rounding from pruning the nearest.
+    let slack = |d: f64| d * (1.0 + 1e-9) + 1e-9;
+    let threshold = Cell::new(slack(bound));
     for w in line.windows(2) {
-        let r = best.min(bound);
-        let env = AABB::from_corners(
-            [w[0][0].min(w[1][0]) - r, w[0][1].min(w[1][1]) - r],
-            [w[0][0].max(w[1][0]) + r, w[0][1].max(w[1][1]) + r],
-        );
-        for item in tree.locate_in_envelope_intersecting(&env) {
-            best = best.min(dist(item, w[0], w[1]));
+        let near = Capsule {
+            p: w[0],
+            q: w[1],
+            radius: &threshold,
+        };
+        for item in tree.locate_with_selection_function(near) {
+            let d = dist(item, w[0], w[1]);
+            if d < best {
+                best = d;
+                threshold.set(slack(best.min(bound)));
+            }
         }
         if best == 0.0 {
             break;
         }
     }
     best
+}
+
+/// Selects the tree nodes whose envelope is within `radius` (read as the search goes,
+/// so it can shrink) of segment `p`-`q`.
+struct Capsule<'a> {
+    p: [f64; 2],
+    q: [f64; 2],
+    radius: &'a Cell<f64>,
+}
+
+impl Capsule<'_> {
+    /// The cheap test first: the box around the segment grown by the radius.
+    fn in_box(&self, e: &AABB<[f64; 2]>, r: f64) -> bool {
+        let (lo, hi) = (e.lower(), e.upper());
+        lo[0] <= self.p[0].max(self.q[0]) + r
+            && hi[0] >= self.p[0].min(self.q[0]) - r
+            && lo[1] <= self.p[1].max(self.q[1]) + r
+            && hi[1] >= self.p[1].min(self.q[1]) - r
+    }
+}
+
+impl<T: RTreeObject<Envelope = AABB<[f64; 2]>>> SelectionFunction<T> for Capsule<'_> {
+    fn should_unpack_parent(&self, envelope: &AABB<[f64; 2]>) -> bool {
+        let r = self.radius.get();
+        self.in_box(envelope, r) && box_segment_distance(envelope, self.p, self.q) <= r
+    }
+
+    fn should_unpack_leaf(&self, leaf: &T) -> bool {
+        // A leaf's exact distance costs about what the capsule test would.
+        self.in_box(&leaf.envelope(), self.radius.get())
+    }
+}
+
+/// Distance from segment `p`-`q` to a box: 0 when they meet.
+fn box_segment_distance(b: &AABB<[f64; 2]>, p: [f64; 2], q: [f64; 2]) -> f64 {
+    if b.contains_point(&p) || b.contains_point(&q) {
+        return 0.0;
+    }
+    let (lo, hi) = (b.lower(), b.upper());
+    let c = [lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]];
+    (0..4)
+        .map(|i| segment_segment_distance(p, q, c[i], c[(i + 1) % 4]))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The segments of a ring, closed as geo closes it (last vertex back to the first).
