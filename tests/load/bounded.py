@@ -297,7 +297,8 @@ def slow_clients(binary, args):
         opened = 0
         for _ in range(args.slow):
             try:
-                c = socket.create_connection(("127.0.0.1", s.port), timeout=2)
+                # Short: a service that stopped accepting leaves connects hanging.
+                c = socket.create_connection(("127.0.0.1", s.port), timeout=0.2)
                 c.sendall(b"GET /health HTTP/1.1\r\nHost: x\r\n")  # never finished
                 socks.append(c)
                 opened += 1

@@ -137,6 +137,7 @@ pub async fn openapi_json(State(state): State<AppState>) -> Response {
         route_png,
         page,
         page_index,
+        favicon,
         static_file,
     ),
     components(schemas(
@@ -713,6 +714,12 @@ fn page() {}
     responses((status = 200, description = "HTML page", content_type = "text/html", body = String)))]
 #[allow(dead_code)]
 fn page_index() {}
+
+#[utoipa::path(get, path = "/favicon.ico", tag = "maps",
+    summary = "The page's icon: a permanent redirect to /static/favicon.svg",
+    responses((status = 308, description = "Redirect to static/favicon.svg")))]
+#[allow(dead_code)]
+fn favicon() {}
 
 #[utoipa::path(get, path = "/static/{file}", tag = "maps",
     summary = "Files of the browser map (scripts, styles, Leaflet)",
