@@ -346,22 +346,30 @@ def sigterm(binary, args):
         results = []
 
         def heavy(k):
-            # Far-apart type1 pairs: large cold boxes (or TooBig where capped).
-            o = offset(*MILAN, -2500 + 300 * k, -2000)
-            d = offset(*MILAN, 2500, 2000 + 200 * k)
-            url = f"{s.base}/route?from={o[0]:.5f},{o[1]:.5f}&to={d[0]:.5f},{d[1]:.5f}&profile=type1&box_m=8000"
-            results.append(get(url, timeout=60)[0])
+            if k < 2:
+                # Far pairs: a 25 km box without caps, refused with them.
+                url = f"{s.base}/route?from=45.40,{9.10 + 0.01 * k}&to=45.54,9.42&profile=type2"
+            else:
+                # 8 km type1 boxes in different places: admitted, seconds of work each.
+                o = offset(*MILAN, -2500 + 400 * k, -2000)
+                d = offset(*MILAN, 2500, 2000 + 300 * k)
+                url = (
+                    f"{s.base}/route?from={o[0]:.5f},{o[1]:.5f}&to={d[0]:.5f},{d[1]:.5f}"
+                    "&profile=type1&box_m=8000"
+                )
+            results.append(get(url, timeout=120)[0])
 
-        ts = [threading.Thread(target=heavy, args=(k,)) for k in range(6)]
+        ts = [threading.Thread(target=heavy, args=(k,)) for k in range(8)]
         for t in ts:
             t.start()
-        time.sleep(1.0)
-        took = s.stop(timeout=60)
+        time.sleep(2.0)
+        took = s.stop(timeout=args.sigterm_wait)
         for t in ts:
-            t.join(70)
+            t.join(5)
         return {
             "heavy_requests": len(ts),
             "exit_s": None if took is None else round(took, 2),
+            "killed_after_s": None if took is not None else args.sigterm_wait,
             "exit_code": s.proc.returncode,
             "answers": sorted(str(r) for r in results),
         }
@@ -415,6 +423,7 @@ def main():
     ap.add_argument("--header-wait", type=float, default=12, help="s to wait for slow clients to be closed")
     ap.add_argument("--settle", type=float, default=10, help="s of CPU watched after the load")
     ap.add_argument("--max-cpu-after", type=float, default=2.0)
+    ap.add_argument("--sigterm-wait", type=float, default=120, help="s to wait for exit before SIGKILL")
     ap.add_argument("--check", action="store_true", help="fail when a bound does not hold")
     ap.add_argument("--json", help="write all results here")
     args = ap.parse_args()

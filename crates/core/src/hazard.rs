@@ -857,7 +857,11 @@ mod tests {
                 zone(ZoneKind::Intersection, ZoneShape::Point(ll(p)));
                 zone(ZoneKind::ChargingStation, ZoneShape::Point(ll(p)));
             }
-            let zones = Zones { zones, source: ZoneSource::Request };
+            let zones = Zones {
+                zones,
+                source: ZoneSource::Request,
+                report: None,
+            };
             let indexed = ProjectedZones::new(&zones, &frame);
             let brute = BruteZones::new(&zones, &frame);
 
@@ -937,6 +941,7 @@ mod tests {
                 shape: ZoneShape::Polygon(vec![square(100.0), square(10.0)]),
             }],
             source: ZoneSource::Request,
+            report: None,
         };
         let z = ProjectedZones::new(&zones, &frame);
         let d = |line: &[[f64; 2]]| z.line_distances(line).shared_space_m;
