@@ -29,4 +29,6 @@ services:
     deploy:
       resources:
         limits:
-          memory: 512M
+          # Start-up (about 200 MB on Milan) + the caches' budgets (192 + 32 MiB) + headroom;
+          # measured peak under a flood of cold boxes: 425 MB (tests/load/bounded.py).
+          memory: 768M

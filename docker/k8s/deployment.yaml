@@ -53,13 +53,16 @@ spec:
             - name: http
               containerPort: 8080
               protocol: TCP
-          # Measured with tests/container/smoke.sh on Milan: 200 MB resident after start-up,
-          # 224 MB peak while building the graphs. Memory grows with the map: measure a
-          # region with `shyway import --map FILE` (prints peak memory), see README "Deploying".
+          # Measured on Milan (tests/load/bounded.py): 207 MB resident after start-up; under
+          # 80 clients asking distinct cold boxes it peaks at 425 MB and stays there idle, the
+          # caches being full (betweenness bounded by routing.bc_cache_mb = 192 MiB, tiles by
+          # tile_cache_mb = 32 MiB). Limit = start-up + both caches + headroom. Memory grows
+          # with the map: measure a region with `shyway import --map FILE` (prints peak
+          # memory), see README "Deploying".
           resources:
             requests:
               cpu: 500m
-              memory: 320Mi
+              memory: 448Mi
             limits:
               memory: 768Mi
           # Start-up builds the graphs; give big regions time before liveness counts.
