@@ -67,17 +67,9 @@ pub const CLUSTER_M: f64 = 35.0;
 /// A cycle crossing within this many metres of a junction node is a PMD provision.
 pub const PROVISION_M: f64 = 30.0;
 
-/// Main road classes: a junction counts where one of them meets other roads.
-pub const MAIN_ROADS: &[&str] = &[
-    "trunk",
-    "trunk_link",
-    "primary",
-    "primary_link",
-    "secondary",
-    "secondary_link",
-    "tertiary",
-    "tertiary_link",
-];
+/// Main road classes: a junction counts where one of them meets other roads (the same
+/// classes the exposure reports count as main roads).
+pub use crate::route::MAIN_ROADS;
 
 /// Road classes whose ways are the arms of a junction (footways and cycleways are not).
 const ROADS: &[&str] = &[
