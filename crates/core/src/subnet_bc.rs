@@ -12,6 +12,7 @@ use crate::graph::StreetGraph;
 use crate::hazard::ProjectedZones;
 use crate::subnet::{SquareBox, SubNetwork};
 use crate::zones::Zones;
+use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 use serde::{Deserialize, Serialize};
 use shyway_cancel::{Cancel, Cancelled};
@@ -161,17 +162,30 @@ impl SubnetBc {
         let frame = LocalFrame::new(self.square.center);
         let projected = ProjectedZones::new(zones, &frame);
         let m = self.net.edge_count();
+        // Edges are independent: chunks in parallel, in order (the same values on any
+        // number of threads), each chunk checking the token first.
+        let chunks: Vec<Vec<(f64, f64)>> = self
+            .net
+            .edges
+            .par_chunks(256)
+            .map(|chunk| {
+                cancel.check()?;
+                Ok(chunk
+                    .iter()
+                    .map(|&e| {
+                        let z = projected.distances(graph.edge(e), &frame);
+                        (z.shared_space_m, z.intersection_m)
+                    })
+                    .collect())
+            })
+            .collect::<Result<_, Cancelled>>()?;
         let mut d = EdgeZoneDistances {
             zone_m: Vec::with_capacity(m),
             intersection_m: Vec::with_capacity(m),
         };
-        for (i, &e) in self.net.edges.iter().enumerate() {
-            if i % 256 == 0 {
-                cancel.check()?;
-            }
-            let z = projected.distances(graph.edge(e), &frame);
-            d.zone_m.push(z.shared_space_m);
-            d.intersection_m.push(z.intersection_m);
+        for (zone_m, intersection_m) in chunks.into_iter().flatten() {
+            d.zone_m.push(zone_m);
+            d.intersection_m.push(intersection_m);
         }
         let d = Arc::new(d);
         let mut kept = lock();
