@@ -166,5 +166,44 @@ fn bad_data_files_stop_start_up_with_one_clear_line() {
     std::fs::write(&cfg, "listen = 12\n").unwrap();
     let msg = start_fails(&["--config", cfg.to_str().unwrap()]);
     assert!(msg.contains("bad.toml"), "{msg}");
+    // The cause is said once, not once more after the message that already holds it.
+    let msg = start_fails(&["--map", garbage.to_str().unwrap()]);
+    let path = garbage.to_str().unwrap();
+    assert_eq!(msg.matches(path).count(), 1, "{msg}");
+    let tail = msg.rsplit(": ").next().unwrap().trim();
+    assert_eq!(msg.matches(tail).count(), 1, "said twice: {msg}");
+    // Config values out of range name the key and the range.
+    for (text, key) in [
+        (
+            "[limits]\nrequest_timeout_s = -1\n",
+            "limits.request_timeout_s",
+        ),
+        (
+            "[limits]\nmax_concurrent_requests = 0\n",
+            "limits.max_concurrent_requests",
+        ),
+        ("[routing]\nbox_m = nan\n", "routing.box_m"),
+    ] {
+        std::fs::write(&cfg, text).unwrap();
+        let msg = start_fails(&["--config", cfg.to_str().unwrap()]);
+        assert!(msg.contains(key) && msg.contains("must be"), "{msg}");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_port_in_use_is_named() {
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = taken.local_addr().unwrap().to_string();
+    let out = Command::new(env!("CARGO_BIN_EXE_shyway"))
+        .args(["serve", "--listen", &addr])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let last = stderr.trim().lines().last().unwrap_or("");
+    assert!(
+        last.contains(&format!("cannot listen on {addr}")),
+        "{stderr}"
+    );
 }
