@@ -5,9 +5,8 @@
 const { test, before, after } = require('node:test');
 const assert = require('node:assert/strict');
 const fs = require('node:fs');
-const os = require('node:os');
 const path = require('node:path');
-const { chromium } = require('playwright-core');
+const { launch } = require('./chromium');
 
 const BASE = process.env.SHYWAY_URL;
 const SHOTS = path.resolve(__dirname, '../../artifacts/browser');
@@ -22,21 +21,7 @@ const consoleErrors = [];
 before(async () => {
   assert.ok(BASE, 'SHYWAY_URL must be set (run tests/browser/run.sh)');
   fs.mkdirSync(SHOTS, { recursive: true });
-  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'shyway-chromium-'));
-  context = await chromium.launchPersistentContext(dir, {
-    executablePath: process.env.CHROMIUM_PATH || '/usr/bin/chromium',
-    args: [
-      '--headless',
-      '--no-sandbox',
-      '--disable-gpu',
-      '--disable-quic',
-      '--no-first-run',
-      '--disable-background-networking',
-      '--disable-component-update',
-      '--disable-sync',
-    ],
-    viewport: { width: 1400, height: 900 },
-  });
+  context = await launch();
   page = context.pages()[0] || (await context.newPage());
   page.on('response', (r) => {
     if (r.url().includes('/tiles/')) tileStatus.push([r.url(), r.status()]);
