@@ -228,8 +228,12 @@ test('data is put into the page as text, never as markup', async () => {
   await page.route('**/simulate?*', (route) =>
     route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify(body) })
   );
-  await page.click('#sim-run');
-  await page.waitForFunction(() => window.shyway.sim.agents.length === 2);
+  // The previous test's simulation may still be loaded (and may have two agents too): wait for
+  // the answer above, then for agents that carry its arrival times.
+  await Promise.all([page.waitForResponse((r) => r.url().includes('/simulate?')), page.click('#sim-run')]);
+  await page.waitForFunction(
+    () => window.shyway.sim.agents.length === 2 && window.shyway.sim.agents.every((x) => x.arrival === 2)
+  );
   await page.unroute('**/simulate?*');
   const tips = await page.evaluate(() =>
     window.shyway.sim.agents.map((x) => {
