@@ -8,7 +8,7 @@ use crate::geometry::{LocalFrame, LonLat, point_polyline_distance, point_segment
 use crate::graph::Edge;
 use crate::zones::{ZoneKind, ZoneShape, Zones};
 use rstar::primitives::{GeomWithData, Rectangle};
-use rstar::{AABB, Envelope, PointDistance, RTree, RTreeObject, SelectionFunction};
+use rstar::{AABB, PointDistance, RTree, RTreeObject, SelectionFunction};
 use serde::{Deserialize, Serialize};
 use std::cell::Cell;
 use std::sync::OnceLock;
@@ -324,21 +324,22 @@ impl SharedIndex {
         })
     }
 
-    /// Distance from a polyline to the nearest shared space, 0 inside a polygon.
-    fn line_distance(&self, line: &[[f64; 2]]) -> f64 {
+    /// Distance from a polyline to the nearest shared space, 0 inside a polygon (the
+    /// first vertex is tested when `test_inside`).
+    fn line_distance(&self, line: &[[f64; 2]], test_inside: bool, bound: Option<f64>) -> f64 {
         let Some(&first) = line.first() else {
             return f64::INFINITY;
         };
         if self.pieces.size() == 0 {
             return f64::INFINITY;
         }
-        if self.inside(first) {
+        if test_inside && self.inside(first) {
             return 0.0;
         }
         if line.len() == 1 {
             return self.point_distance(first);
         }
-        nearest_to_line(&self.pieces, line, |piece, p, q| {
+        nearest_to_line(&self.pieces, line, bound, |piece, p, q| {
             piece.segment_distance(p, q)
         })
     }
@@ -370,6 +371,7 @@ const SCAN_UP_TO: usize = 32;
 fn nearest_to_line<T>(
     tree: &RTree<T>,
     line: &[[f64; 2]],
+    known_bound: Option<f64>,
     dist: impl Fn(&T, [f64; 2], [f64; 2]) -> f64,
 ) -> f64
 where
@@ -387,10 +389,11 @@ where
     }
     // `nearest_neighbor` may, by a rounding difference, answer a slightly farther item
     // (see `SharedIndex::point_distance`): that loosens the bound, it does not break it.
-    let bound = line
-        .iter()
-        .filter_map(|v| tree.nearest_neighbor(v).map(|t| t.distance_2(v).sqrt()))
-        .fold(f64::INFINITY, f64::min);
+    let bound = known_bound.unwrap_or_else(|| {
+        line.iter()
+            .filter_map(|v| tree.nearest_neighbor(v).map(|t| t.distance_2(v).sqrt()))
+            .fold(f64::INFINITY, f64::min)
+    });
     let mut best = f64::INFINITY;
     // The threshold only prunes; a little slack keeps rounding from pruning the nearest.
     let slack = |d: f64| d * (1.0 + 1e-9) + 1e-9;
@@ -446,16 +449,47 @@ impl<T: RTreeObject<Envelope = AABB<[f64; 2]>>> SelectionFunction<T> for Capsule
     }
 }
 
-/// Distance from segment `p`-`q` to a box: 0 when they meet.
+/// Distance from segment `p`-`q` to a box: 0 when they meet. Two disjoint convex shapes
+/// are nearest at a vertex of one of them, so apart from the crossing test this is the
+/// segment's ends to the box and the box's corners to the segment.
 fn box_segment_distance(b: &AABB<[f64; 2]>, p: [f64; 2], q: [f64; 2]) -> f64 {
-    if b.contains_point(&p) || b.contains_point(&q) {
+    let (lo, hi) = (b.lower(), b.upper());
+    if segment_meets_box(lo, hi, p, q) {
         return 0.0;
     }
-    let (lo, hi) = (b.lower(), b.upper());
-    let c = [lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]];
-    (0..4)
-        .map(|i| segment_segment_distance(p, q, c[i], c[(i + 1) % 4]))
-        .fold(f64::INFINITY, f64::min)
+    let to_box = |x: [f64; 2]| {
+        let dx = (lo[0] - x[0]).max(x[0] - hi[0]).max(0.0);
+        let dy = (lo[1] - x[1]).max(x[1] - hi[1]).max(0.0);
+        (dx * dx + dy * dy).sqrt()
+    };
+    [lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]]
+        .into_iter()
+        .map(|c| point_segment_distance(c, p, q))
+        .fold(to_box(p).min(to_box(q)), f64::min)
+}
+
+/// True when segment `p`-`q` has a point in the closed box `lo`-`hi` (Liang-Barsky clipping).
+fn segment_meets_box(lo: [f64; 2], hi: [f64; 2], p: [f64; 2], q: [f64; 2]) -> bool {
+    let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
+    for axis in 0..2 {
+        let d = q[axis] - p[axis];
+        if d == 0.0 {
+            if p[axis] < lo[axis] || p[axis] > hi[axis] {
+                return false;
+            }
+            continue;
+        }
+        let (mut a, mut b) = ((lo[axis] - p[axis]) / d, (hi[axis] - p[axis]) / d);
+        if a > b {
+            std::mem::swap(&mut a, &mut b);
+        }
+        t0 = t0.max(a);
+        t1 = t1.min(b);
+        if t0 > t1 {
+            return false;
+        }
+    }
+    true
 }
 
 /// The segments of a ring, closed as geo closes it (last vertex back to the first).
@@ -570,8 +604,63 @@ impl ProjectedZones {
         self.line_distances(&line)
     }
 
+    /// [`ProjectedZones::distances`] of an edge whose first vertex's distances are
+    /// known (its source node's [`ProjectedZones::point_distances`], in this frame or one
+    /// within a fraction of a per cent of it), with its last vertex's when known: the
+    /// containment test is skipped when the first vertex is outside every polygon, and
+    /// the ends bound the search instead of nearest-neighbour searches from every vertex.
+    pub fn distances_knowing_ends(
+        &self,
+        edge: &Edge,
+        frame: &LocalFrame,
+        first: ZoneDistances,
+        last: Option<ZoneDistances>,
+    ) -> ZoneDistances {
+        let line: Vec<[f64; 2]> = edge.geometry.iter().map(|p| frame.project(*p)).collect();
+        self.line_distances_knowing_ends(&line, first, last)
+    }
+
+    fn line_distances_knowing_ends(
+        &self,
+        line: &[[f64; 2]],
+        first: ZoneDistances,
+        last: Option<ZoneDistances>,
+    ) -> ZoneDistances {
+        if first.shared_space_m == 0.0 {
+            // Inside a polygon or on its outline: 0 either way.
+            let intersection_m = self.line_distances(line).intersection_m;
+            return ZoneDistances {
+                shared_space_m: 0.0,
+                intersection_m,
+            };
+        }
+        // The ends' distances bound the line's; the slack covers the frames' difference.
+        let bound = |a: f64, b: Option<f64>| {
+            let d = b.map_or(a, |b| a.min(b));
+            d.is_finite().then_some(d * (1.0 + 2e-3) + 1e-6)
+        };
+        self.line_distances_with(
+            line,
+            false,
+            bound(first.shared_space_m, last.map(|l| l.shared_space_m)),
+            bound(first.intersection_m, last.map(|l| l.intersection_m)),
+        )
+    }
+
     /// Distances from a polyline in the frame to the nearest zones.
     fn line_distances(&self, line: &[[f64; 2]]) -> ZoneDistances {
+        self.line_distances_with(line, true, None, None)
+    }
+
+    /// `test_inside`: whether the first vertex may be inside a polygon. The bounds, when
+    /// given, are at least the distances sought.
+    fn line_distances_with(
+        &self,
+        line: &[[f64; 2]],
+        test_inside: bool,
+        shared_bound: Option<f64>,
+        intersection_bound: Option<f64>,
+    ) -> ZoneDistances {
         let tree = self.intersection_tree();
         let intersection_m = match line {
             _ if tree.size() == 0 => f64::INFINITY,
@@ -579,12 +668,12 @@ impl ProjectedZones {
             [only] => tree
                 .nearest_neighbor(only)
                 .map_or(f64::INFINITY, |p| point_polyline_distance(*p.geom(), line)),
-            _ => nearest_to_line(tree, line, |p, a, b| {
+            _ => nearest_to_line(tree, line, intersection_bound, |p, a, b| {
                 point_segment_distance(*p.geom(), a, b)
             }),
         };
         ZoneDistances {
-            shared_space_m: self.shared().line_distance(line),
+            shared_space_m: self.shared().line_distance(line, test_inside, shared_bound),
             intersection_m,
         }
     }
@@ -900,6 +989,13 @@ mod tests {
                 let (a, b) = (indexed.line_distances(line), brute.line_distances(line));
                 prop_assert!(close(a.shared_space_m, b.shared_space_m), "{line:?}: {a:?} vs {b:?}");
                 prop_assert_eq!(a.intersection_m, b.intersection_m);
+                // Knowing the ends' distances (as the zone field does) changes nothing.
+                let ends = (indexed.xy_distances(line[0]), indexed.xy_distances(line[line.len() - 1]));
+                for last in [None, Some(ends.1)] {
+                    let k = indexed.line_distances_knowing_ends(line, ends.0, last);
+                    prop_assert!(close(k.shared_space_m, b.shared_space_m), "{line:?}: {k:?} vs {b:?}");
+                    prop_assert!(close(k.intersection_m, b.intersection_m), "{line:?}: {k:?} vs {b:?}");
+                }
                 prop_assert_eq!(
                     indexed.intersections_near_line(line, radius),
                     brute.intersections_near_line(line, radius)

@@ -25,6 +25,7 @@ pub mod snap;
 pub mod subnet;
 pub mod subnet_bc;
 pub mod usage;
+pub mod zone_field;
 pub mod zones;
 
 pub use build::{BuildError, BuildOptions, KeepComponent, build_graph};
@@ -42,4 +43,5 @@ pub use route::{
 pub use shyway_cancel::{Cancel, Cancelled};
 pub use snap::{Snap, TooFar};
 pub use subnet_bc::{BcCache, BcCaps, BcError, BcEvent, BcMode, CacheTotals};
+pub use zone_field::ZoneField;
 pub use zones::{Zone, ZoneKind, ZoneShape, ZoneSource, Zones, ZonesError};

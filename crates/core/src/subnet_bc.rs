@@ -11,6 +11,7 @@ use crate::geometry::LocalFrame;
 use crate::graph::StreetGraph;
 use crate::hazard::ProjectedZones;
 use crate::subnet::{SquareBox, SubNetwork};
+use crate::zone_field::ZoneField;
 use crate::zones::Zones;
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
@@ -69,6 +70,9 @@ pub struct SubnetBc {
     /// [`Zones::fingerprint`]), most recent first; they do not depend on the
     /// query's parameters, so a warm query only maps them to scores.
     zone_distances: Mutex<Vec<(u64, Arc<EdgeZoneDistances>)>>,
+    /// The graph's distances to the city's zones, measured at load, when the cache that
+    /// made this entry has them ([`BcCache::with_zone_field`]).
+    field: Option<Arc<ZoneField>>,
 }
 
 /// Zone sets whose edge distances a [`SubnetBc`] keeps (the city's, and a what-if set).
@@ -119,6 +123,7 @@ impl SubnetBc {
             compute_ms: t.elapsed().as_secs_f64() * 1e3,
             mode,
             zone_distances: Mutex::new(Vec::new()),
+            field: None,
         })
     }
 
@@ -133,7 +138,19 @@ impl SubnetBc {
             + std::mem::size_of::<Self>()
     }
 
-    /// Distances from the edges to `zones`, computed once per zone set and kept.
+    /// The same entry reading zone distances from `field` when asked for its zone set.
+    pub fn with_zone_field(mut self, field: Option<Arc<ZoneField>>) -> Self {
+        self.field = field;
+        self
+    }
+
+    /// The field measured at load, if it was measured against `zones`.
+    pub fn zone_field_for(&self, zones: &Zones) -> Option<&ZoneField> {
+        self.field.as_deref().filter(|f| f.is_for(zones))
+    }
+
+    /// Distances from the edges to `zones`, computed once per zone set and kept (looked
+    /// up in the [`ZoneField`] when it was measured against `zones`).
     pub fn zone_distances(&self, graph: &StreetGraph, zones: &Zones) -> Arc<EdgeZoneDistances> {
         match self.zone_distances_until(graph, zones, &Cancel::never()) {
             Ok(d) => d,
@@ -157,6 +174,39 @@ impl SubnetBc {
         if let Some((_, d)) = lock().iter().find(|(k, _)| *k == key) {
             return Ok(Arc::clone(d));
         }
+        let d = match self.field.as_deref().filter(|f| f.fingerprint() == key) {
+            Some(field) => {
+                let (zone_m, intersection_m) = self
+                    .net
+                    .edges
+                    .iter()
+                    .map(|&e| {
+                        let d = field.edge(e);
+                        (d.shared_space_m, d.intersection_m)
+                    })
+                    .unzip();
+                EdgeZoneDistances {
+                    zone_m,
+                    intersection_m,
+                }
+            }
+            None => self.measure_zone_distances(graph, zones, cancel)?,
+        };
+        let d = Arc::new(d);
+        let mut kept = lock();
+        kept.retain(|(k, _)| *k != key);
+        kept.insert(0, (key, Arc::clone(&d)));
+        kept.truncate(ZONE_SETS_KEPT);
+        Ok(d)
+    }
+
+    /// Measures the edges' distances to `zones` in the box's frame.
+    fn measure_zone_distances(
+        &self,
+        graph: &StreetGraph,
+        zones: &Zones,
+        cancel: &Cancel,
+    ) -> Result<EdgeZoneDistances, Cancelled> {
         // Computed outside the lock; two concurrent first queries may both compute (cheap
         // next to the betweenness: the zones are indexed).
         let frame = LocalFrame::new(self.square.center);
@@ -187,11 +237,6 @@ impl SubnetBc {
             d.zone_m.push(zone_m);
             d.intersection_m.push(intersection_m);
         }
-        let d = Arc::new(d);
-        let mut kept = lock();
-        kept.retain(|(k, _)| *k != key);
-        kept.insert(0, (key, Arc::clone(&d)));
-        kept.truncate(ZONE_SETS_KEPT);
         Ok(d)
     }
 
@@ -340,6 +385,8 @@ pub struct BcCache {
     hits: AtomicU64,
     misses: AtomicU64,
     observer: Option<Observer>,
+    /// Zone fields by profile name, handed to every entry of that profile.
+    fields: FxHashMap<String, Arc<ZoneField>>,
 }
 
 impl std::fmt::Debug for BcCache {
@@ -372,7 +419,19 @@ impl BcCache {
             hits: AtomicU64::new(0),
             misses: AtomicU64::new(0),
             observer: None,
+            fields: FxHashMap::default(),
         }
+    }
+
+    /// Hands `field` (measured on the graph of `profile`) to the entries of that profile,
+    /// so that their zone distances for its zone set are a lookup.
+    pub fn with_zone_field(mut self, profile: &str, field: Arc<ZoneField>) -> Self {
+        self.fields.insert(profile.to_owned(), field);
+        self
+    }
+
+    fn field_of(&self, graph: &StreetGraph) -> Option<Arc<ZoneField>> {
+        self.fields.get(&graph.report().profile).cloned()
     }
 
     /// Calls `f` on every event with the totals after it (metrics).
@@ -460,7 +519,8 @@ impl BcCache {
         cancel.check()?;
         if self.max_entries == 0 {
             self.misses.fetch_add(1, Ordering::Relaxed);
-            let sub = SubnetBc::compute_until(graph, square, mode, cancel)?;
+            let sub = SubnetBc::compute_until(graph, square, mode, cancel)?
+                .with_zone_field(self.field_of(graph));
             return Ok((Arc::new(sub), false));
         }
         let key: BoxKey = (
@@ -539,7 +599,7 @@ impl BcCache {
         job.join(cancel.clone());
         match SubnetBc::compute_until(graph, square, mode, &job) {
             Ok(sub) => {
-                let sub = Arc::new(sub);
+                let sub = Arc::new(sub.with_zone_field(self.field_of(graph)));
                 let bytes = sub.heap_bytes();
                 slot.set(SlotState::Ready(Arc::clone(&sub)));
                 self.misses.fetch_add(1, Ordering::Relaxed);

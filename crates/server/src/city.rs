@@ -4,6 +4,7 @@ use crate::config::{Config, MapSource, ZonesSource};
 use crate::embedded;
 use rayon::prelude::*;
 use serde::Serialize;
+use shyway_core::ZoneField;
 use shyway_core::zones::zones_from_map;
 use shyway_core::{
     BBox, BuildOptions, ImportReport, LocalFrame, LonLat, OsmData, Profile, StreetGraph, ZoneKind,
@@ -78,6 +79,10 @@ pub struct City {
     pub parse_time: Duration,
     /// Time spent building all graphs.
     pub build_time: Duration,
+    /// Each graph's distances to `zones`, by profile name, measured at load.
+    pub zone_fields: BTreeMap<String, Arc<ZoneField>>,
+    /// Time spent measuring them.
+    pub zone_field_time: Duration,
 }
 
 impl City {
@@ -174,6 +179,12 @@ pub fn load(config: &Config) -> Result<City, LoadError> {
     let t1 = Instant::now();
     let graphs = build_graphs(&data, &config.profiles, &map_label)?;
     let build_time = t1.elapsed();
+    let t2 = Instant::now();
+    let zone_fields = graphs
+        .iter()
+        .map(|(name, g)| (name.clone(), Arc::new(ZoneField::compute(g, &zones))))
+        .collect();
+    let zone_field_time = t2.elapsed();
     let area = Area::of(&graphs, &zones);
     Ok(City {
         name: display_name(&config.city, &config.map),
@@ -188,6 +199,8 @@ pub fn load(config: &Config) -> Result<City, LoadError> {
         zones: Arc::new(zones),
         parse_time,
         build_time,
+        zone_fields,
+        zone_field_time,
     })
 }
 

@@ -159,6 +159,7 @@ fn serve(args: ServeArgs) -> anyhow::Result<()> {
         city = %city.name,
         map = %city.map_label,
         zones = city.zones.zones.len(),
+        zone_distances_ms = city.zone_field_time.as_millis() as u64,
         ms = t0.elapsed().as_millis() as u64,
         "city loaded"
     );

@@ -28,17 +28,21 @@ struct Inner {
 impl AppState {
     /// State for a loaded city.
     pub fn new(city: City, config: Config) -> Self {
+        let bc_cache = city.zone_fields.iter().fold(
+            BcCache::bounded(
+                config.routing.bc_cache_boxes,
+                (config.routing.bc_cache_mb * 1024.0 * 1024.0) as usize,
+                BcCaps {
+                    max_side_m: config.limits.max_box_side_m,
+                    max_nodes: config.routing.max_bc_nodes,
+                },
+            )
+            .observe(crate::metrics::bc_event),
+            |cache, (profile, field)| cache.with_zone_field(profile, Arc::clone(field)),
+        );
         Self {
             inner: Arc::new(Inner {
-                bc_cache: BcCache::bounded(
-                    config.routing.bc_cache_boxes,
-                    (config.routing.bc_cache_mb * 1024.0 * 1024.0) as usize,
-                    BcCaps {
-                        max_side_m: config.limits.max_box_side_m,
-                        max_nodes: config.routing.max_bc_nodes,
-                    },
-                )
-                .observe(crate::metrics::bc_event),
+                bc_cache,
                 work: Work::new(config.limits.max_running_jobs),
                 city,
                 config,

@@ -12,8 +12,9 @@ use axum::extract::{RawQuery, State};
 use axum::http::HeaderMap;
 use axum::response::{IntoResponse, Response};
 use serde_json::{Value, json};
+use shyway_core::NodeIx;
 use shyway_core::geometry::LocalFrame;
-use shyway_core::hazard::ProjectedZones;
+use shyway_core::hazard::{ProjectedZones, ZoneDistances};
 use shyway_core::route::{SubnetBc, score_edges_until};
 use shyway_core::subnet::SquareBox;
 use shyway_core::zones::{ZoneKind, ZoneShape, Zones};
@@ -171,12 +172,19 @@ fn node_features(
     zones: &Zones,
     params: &HazardParams,
 ) -> Vec<Value> {
-    let frame = LocalFrame::new(sub.square.center);
-    let projected = ProjectedZones::new(zones, &frame);
+    // The distances measured at load when they are for these zones; else measured here.
+    let distances: Box<dyn Fn(NodeIx) -> ZoneDistances + '_> = match sub.zone_field_for(zones) {
+        Some(field) => Box::new(|n| field.node(n)),
+        None => {
+            let frame = LocalFrame::new(sub.square.center);
+            let projected = ProjectedZones::new(zones, &frame);
+            Box::new(move |n| projected.point_distances(graph.node(n).pos, &frame))
+        }
+    };
     let mut out = Vec::new();
     for &n in &sub.net.nodes {
         let pos = graph.node(n).pos;
-        let d = projected.point_distances(pos, &frame);
+        let d = distances(n);
         let (dz, di) = (d.shared_space_m, d.intersection_m);
         let class = match params.band_of(dz) {
             Some(0) => "zone_100",

@@ -52,6 +52,7 @@ pub async fn health(State(state): State<AppState>) -> Json<Value> {
         "load_ms": {
             "parse": city.parse_time.as_millis() as u64,
             "build": city.build_time.as_millis() as u64,
+            "zone_distances": city.zone_field_time.as_millis() as u64,
         },
         "uptime_s": (state.uptime_s() * 10.0).round() / 10.0,
         "attribution": ATTRIBUTION,
