@@ -531,7 +531,7 @@ pub struct TileQuery {
 #[into_params(parameter_in = Path)]
 #[allow(dead_code)]
 pub struct StaticPath {
-    /// Path under `static/`, e.g. `app.js`.
+    /// Path under `static/`, e.g. `js/main.js`.
     file: String,
 }
 

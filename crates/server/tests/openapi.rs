@@ -102,7 +102,7 @@ fn example_path(path: &str) -> String {
     path.replace("{z}", "3")
         .replace("{x}", "2")
         .replace("{y}", "1.png")
-        .replace("{file}", "app.js")
+        .replace("{file}", "app.css")
 }
 
 #[tokio::test]

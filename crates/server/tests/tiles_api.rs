@@ -148,9 +148,10 @@ async fn the_page_and_its_files() {
     let index = get("/").await;
     assert_eq!(index.status, StatusCode::OK);
     let html = String::from_utf8(index.body).unwrap();
-    assert!(html.contains("static/leaflet/leaflet.js") && html.contains("static/app.js"));
+    assert!(html.contains("static/leaflet/leaflet.js") && html.contains("static/js/main.js"));
     for f in [
-        "/static/app.js",
+        "/static/js/main.js",
+        "/static/js/api.js",
         "/static/app.css",
         "/static/leaflet/leaflet.js",
         "/static/leaflet/leaflet.css",
