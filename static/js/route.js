@@ -19,16 +19,14 @@ const latLonHint = (which) =>
   'Type the ' + (which === 'from' ? 'origin' : 'destination') + ' as lat,lon, e.g. ' +
   state.example[which === 'from' ? 0 : 1];
 
-const pinIcon = (letter, color) =>
-  L.divIcon({
-    className: '',
-    html:
-      '<div style="width:24px;height:24px;border-radius:50%;background:' + color +
-      ';border:2px solid #fff;box-shadow:0 1px 4px rgba(0,0,0,.5);color:#fff;font:bold 12px/20px sans-serif;text-align:center">' +
-      letter + '</div>',
-    iconSize: [24, 24],
-    iconAnchor: [12, 12],
-  });
+// Leaflet reuses the element as the icon (a string would be inserted as HTML).
+function pinIcon(letter, color) {
+  const pin = textEl('div', letter);
+  pin.style.cssText =
+    'width:24px;height:24px;border-radius:50%;background:' + color +
+    ';border:2px solid #fff;box-shadow:0 1px 4px rgba(0,0,0,.5);color:#fff;font:bold 12px/20px sans-serif;text-align:center';
+  return L.divIcon({ className: '', html: pin, iconSize: [24, 24], iconAnchor: [12, 12] });
+}
 const markers = {
   from: L.marker([0, 0], { draggable: true, icon: pinIcon('A', '#1a9850'), title: 'origin' }),
   to: L.marker([0, 0], { draggable: true, icon: pinIcon('B', '#333'), title: 'destination' }),
@@ -83,11 +81,11 @@ function drawRoutes(fc, params) {
   const ll = (f) => f.geometry.coordinates.map(([lon, lat]) => [lat, lon]);
   L.polyline(ll(sh), { color: '#fff', weight: 8, opacity: 0.8, className: 'route-halo' }).addTo(routeGroup);
   L.polyline(ll(sh), { color: '#d62728', weight: 5, dashArray: '10 7', className: 'route-shortest' })
-    .bindTooltip('shortest route, ' + metres(sh.properties.length_m), { sticky: true })
+    .bindTooltip(textEl('span', 'shortest route, ' + metres(sh.properties.length_m)), { sticky: true })
     .addTo(routeGroup);
   L.polyline(ll(so), { color: '#fff', weight: 8, opacity: 0.8, className: 'route-halo' }).addTo(routeGroup);
   L.polyline(ll(so), { color: '#1f6fd1', weight: 5, className: 'route-social' })
-    .bindTooltip('social route, ' + metres(so.properties.length_m), { sticky: true })
+    .bindTooltip(textEl('span', 'social route, ' + metres(so.properties.length_m)), { sticky: true })
     .addTo(routeGroup);
   if (fc.meta && fc.meta.box) {
     const [w, s, e, n] = fc.meta.box;
