@@ -31,7 +31,11 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use super::{PairGraph, Scratch, Strategy, add_chains, keep_if, sum_over_chunks};
+use super::accumulate::add_chains;
+use super::keep_if;
+use super::pair_graph::PairGraph;
+use super::parallel::{RawSums, raw_sums_folded, sum_over_chunks};
+use super::search::{Scratch, Strategy};
 use crate::fold::Folding;
 use crate::heap::RadixHeap;
 use crate::hierarchy::Hierarchy;
@@ -455,21 +459,21 @@ fn ties_common(g: &PairGraph, strategy: Strategy) -> bool {
     2 * tied >= PROBES
 }
 
-/// [`super::raw_sums_folded`] with the sweeps where they apply: the same
+/// [`raw_sums_folded`] with the sweeps where they apply: the same
 /// sums (exactly, for every source without ties: integers).
 pub(super) fn raw_sums_swept(
     g: &PairGraph,
     fold: &Folding,
     strategy: Strategy,
     cancel: &Cancel,
-) -> Result<(super::RawSums, SweepStats), Cancelled> {
+) -> Result<(RawSums, SweepStats), Cancelled> {
     let mut stats = SweepStats {
         groups: fold.groups(),
         ..SweepStats::default()
     };
     if g.n < 2 || ties_common(g, strategy) {
         stats.skipped = true;
-        return Ok((super::raw_sums_folded(g, fold, strategy, cancel)?, stats));
+        return Ok((raw_sums_folded(g, fold, strategy, cancel)?, stats));
     }
     let sw = Sweep::new(g);
     let swept = AtomicUsize::new(0);
