@@ -523,8 +523,8 @@ pub(super) fn raw_sums_swept(
 #[cfg(test)]
 mod tests {
     use super::super::test_common as common;
-    use super::super::{Force, betweenness_and_stats};
     use crate::Csr;
+    use crate::bc::driver::{Force, betweenness_and_stats};
     use crate::testgraph::{GridParams, street_grid};
 
     fn close(a: &[f64], b: &[f64]) {
