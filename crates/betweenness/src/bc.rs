@@ -3,7 +3,7 @@
 //! # What exactly is computed
 //!
 //! The graph is treated like NetworkX's `nx.MultiDiGraph` with one edge per
-//! [`Csr`] edge (added in edge-id order, key = edge id, attribute `length`):
+//! [`Csr`](crate::Csr) edge (added in edge-id order, key = edge id, attribute `length`):
 //!
 //! * **Shortest-path search.** Dijkstra from every source over *node pairs*:
 //!   parallel edges `u -> v` are collapsed to their minimum length, as
@@ -78,6 +78,17 @@
 //! Results are deterministic: sources are split into a fixed number of
 //! chunks, independent of the number of threads, and chunk sums are added in
 //! order.
+//!
+//! # Layout
+//!
+//! The submodules follow the computation, each using only those listed
+//! before it: `bucket` (the cyclic bucket queue), `pair_graph` (the
+//! multigraph collapsed to node pairs, with its dead-end trees and fold
+//! groups), `search` (one source's shortest-path DAG with path counts),
+//! `accumulate` (the dependencies propagated back, per source or per fold
+//! group), `parallel` (sources in fixed chunks over rayon, cancel checks),
+//! `sweep` (the hierarchy sweeps for tie-free sources) and `driver` (the
+//! entry points re-exported here, and NetworkX's rescaling).
 
 mod accumulate;
 mod bucket;
