@@ -153,7 +153,7 @@ impl Scratch {
             tape_len,
             ..
         } = self;
-        // Slices, for the reason given in `search_dial_once`.
+        // Slices, for the reason given in `search_dial_once` (search.rs).
         let st: &mut [NodeState] = st;
         let rev: &[Arc] = &g.rev;
         for &(pair, w) in tape[..*tape_len].iter().rev() {

@@ -37,12 +37,13 @@ pub(super) fn next_bucket(occupied: &[u64; WORDS], mut idx: usize) -> Option<usi
 /// distance: a node's first entry reached is taken with the node's
 /// distance at that time, which is final (no arc is shorter than a bucket,
 /// or the light-arc heap orders the bucket), and its later entries are
-/// skipped as [`NodeState::settled`](super::search::NodeState::settled). A full bucket takes further entries
-/// over its own (never another bucket's); the search checks each bucket's
-/// length when it reaches it, and one that overflowed is undone and redone
-/// with four times the room, up to [`MAX_CAP`]; beyond that the radix heap
-/// takes over. The searches take `cap` as a constant (one copy of the loop
-/// per room size), so the pool is an array of arrays to them.
+/// skipped as [`NodeState::settled`](super::search::NodeState::settled). A
+/// full bucket takes further entries over its own (never another bucket's);
+/// the search checks each bucket's length when it reaches it, and one that
+/// overflowed is undone and redone with four times the room, up to
+/// [`MAX_CAP`]; beyond that the radix heap takes over. The searches take
+/// `cap` as a constant (one copy of the loop per room size), so the pool is
+/// an array of arrays to them.
 #[derive(Debug)]
 pub(super) struct BucketPool {
     /// Entries of bucket `b`: `entries[b * cap..][..lens[b]]`.

@@ -109,8 +109,10 @@ pub(super) struct PairGraph {
     pub(super) min_len: f64,
     pub(super) max_len: f64,
     /// Two distances closer than this may compare differently once shifted
-    /// by a chain length (see [`Scratch::run_group`](super::search::Scratch::run_group)): far above the rounding
-    /// error of any sum of arc lengths, far below real length differences.
+    /// by a chain length (see
+    /// [`Scratch::run_group`](super::search::Scratch::run_group)): far above
+    /// the rounding error of any sum of arc lengths, far below real length
+    /// differences.
     pub(super) tie_tol: f64,
 }
 
