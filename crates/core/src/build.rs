@@ -9,7 +9,7 @@ use crate::geometry::{BBox, LocalFrame, LonLat, polyline_length_m};
 use crate::graph::{Edge, ImportReport, Node, StreetGraph, WayInfo};
 use crate::ids::{NodeIx, OsmNodeId};
 use crate::osm::{OsmData, OsmWay};
-use crate::profile::{Profile, TagLookup};
+use crate::profile::{Access, Profile, TagLookup};
 use crate::snap::SpatialIndex;
 use petgraph::graph::{DiGraph, NodeIndex};
 use rustc_hash::FxHashMap as HashMap;
@@ -75,6 +75,8 @@ struct Piece<'a> {
     nodes: Vec<u32>,
     forward: bool,
     backward: bool,
+    /// Of a [`Profile::last_resort`] class: kept only where needed.
+    last_resort: bool,
 }
 
 /// Builds the street graph of `profile` from `data`.
@@ -95,9 +97,10 @@ pub fn build_graph(
     let mut raw_pos: Vec<LonLat> = Vec::new();
     let mut pieces: Vec<Piece> = Vec::new();
     for way in &data.ways {
-        if !profile.accepts(way) {
+        let Some(access) = profile.access(way) else {
             continue;
-        }
+        };
+        let last_resort = access == Access::LastResort;
         let (forward, backward) = profile.directions(way);
         report.ways_used += 1;
         let mut run: Vec<u32> = Vec::new();
@@ -121,14 +124,16 @@ pub fn build_graph(
                         &mut pieces,
                         way,
                         std::mem::take(&mut run),
-                        forward,
-                        backward,
+                        (forward, backward),
+                        last_resort,
                     );
                 }
             }
         }
-        push_piece(&mut pieces, way, run, forward, backward);
+        push_piece(&mut pieces, way, run, (forward, backward), last_resort);
     }
+    let pieces =
+        keep_needed_last_resort(pieces, &raw_pos, profile.last_resort_extra_m, &mut report);
     if pieces.is_empty() {
         return Err(BuildError::EmptyNetwork {
             profile: profile.name.clone(),
@@ -155,12 +160,12 @@ pub fn build_graph(
                         &mut out,
                         p.way,
                         std::mem::take(&mut run),
-                        p.forward,
-                        p.backward,
+                        (p.forward, p.backward),
+                        p.last_resort,
                     );
                 }
             }
-            push_piece(&mut out, p.way, run, p.forward, p.backward);
+            push_piece(&mut out, p.way, run, (p.forward, p.backward), p.last_resort);
             out
         })
         .collect();
@@ -303,8 +308,8 @@ fn push_piece<'a>(
     pieces: &mut Vec<Piece<'a>>,
     way: &'a OsmWay,
     nodes: Vec<u32>,
-    forward: bool,
-    backward: bool,
+    (forward, backward): (bool, bool),
+    last_resort: bool,
 ) {
     if nodes.len() >= 2 {
         pieces.push(Piece {
@@ -312,8 +317,177 @@ fn push_piece<'a>(
             nodes,
             forward,
             backward,
+            last_resort,
         });
     }
+}
+
+/// A Dijkstra queue entry: distance, then raw node (ties by node: deterministic).
+#[derive(PartialEq)]
+struct Queued(f64, u32);
+
+impl Eq for Queued {}
+
+impl Ord for Queued {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
+    }
+}
+
+impl PartialOrd for Queued {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// Keeps the stretches of last-resort pieces that the regular network has no alternative
+/// for, and drops the rest.
+///
+/// A stretch is a shortest chain of last-resort segments between two raw nodes of the
+/// regular network that passes through none: it is needed when the regular network has no
+/// path between its ends at most `extra_m` longer. Both are measured undirected
+/// (a slow PMD may walk its device against a one-way street; the question is whether the
+/// streets connect at all).
+fn keep_needed_last_resort<'a>(
+    pieces: Vec<Piece<'a>>,
+    pos: &[LonLat],
+    extra_m: f64,
+    report: &mut ImportReport,
+) -> Vec<Piece<'a>> {
+    if !pieces.iter().any(|p| p.last_resort) {
+        return pieces;
+    }
+    let n = pos.len();
+    let seg_len = |a: u32, b: u32| crate::geometry::haversine_m(pos[a as usize], pos[b as usize]);
+    // Adjacency by raw node: the regular network, and the last-resort one with segment ids.
+    let mut regular: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+    let mut spare: Vec<Vec<(u32, f64, u32)>> = vec![Vec::new(); n];
+    let mut segments: Vec<(u32, u32)> = Vec::new(); // (piece, index of its first node)
+    for (pi, p) in pieces.iter().enumerate() {
+        for (i, w) in p.nodes.windows(2).enumerate() {
+            let (a, b, d) = (w[0], w[1], seg_len(w[0], w[1]));
+            if p.last_resort {
+                let id = segments.len() as u32;
+                segments.push((pi as u32, i as u32));
+                spare[a as usize].push((b, d, id));
+                spare[b as usize].push((a, d, id));
+            } else {
+                regular[a as usize].push((b, d));
+                regular[b as usize].push((a, d));
+            }
+        }
+    }
+    let attached = |x: u32| !regular[x as usize].is_empty();
+    let mut needed = vec![false; segments.len()];
+    let mut dist = vec![f64::INFINITY; n];
+    let mut via: Vec<Option<(u32, u32)>> = vec![None; n]; // (previous node, segment)
+    let mut touched: Vec<u32> = Vec::new();
+    let mut heap = std::collections::BinaryHeap::new();
+    for a in (0..n as u32).filter(|&a| attached(a) && !spare[a as usize].is_empty()) {
+        // Chains from `a` along last-resort segments, stopping at the regular network.
+        for &t in &touched {
+            dist[t as usize] = f64::INFINITY;
+            via[t as usize] = None;
+        }
+        touched.clear();
+        dist[a as usize] = 0.0;
+        touched.push(a);
+        heap.push(Queued(0.0, a));
+        let mut ends: Vec<(u32, f64)> = Vec::new();
+        while let Some(Queued(d, v)) = heap.pop() {
+            if d > dist[v as usize] {
+                continue;
+            }
+            if v != a && attached(v) {
+                ends.push((v, d));
+                continue;
+            }
+            for &(w, len, seg) in &spare[v as usize] {
+                let nd = d + len;
+                if nd < dist[w as usize] {
+                    if dist[w as usize].is_infinite() {
+                        touched.push(w);
+                    }
+                    dist[w as usize] = nd;
+                    via[w as usize] = Some((v, seg));
+                    heap.push(Queued(nd, w));
+                }
+            }
+        }
+        // Each pair once: from its lower end.
+        ends.retain(|&(b, _)| b > a);
+        if ends.is_empty() {
+            continue;
+        }
+        let reach = ends.iter().map(|&(_, d)| d).fold(0.0, f64::max) + extra_m;
+        let around = bounded_distances(&regular, a, reach);
+        for (b, chain) in ends {
+            if around.get(&b).is_some_and(|&d| d <= chain + extra_m) {
+                continue;
+            }
+            let mut at = b;
+            while let Some((prev, seg)) = via[at as usize] {
+                needed[seg as usize] = true;
+                at = prev;
+            }
+        }
+    }
+    // Split last-resort pieces into their runs of needed segments.
+    let mut out = Vec::with_capacity(pieces.len());
+    let mut seg_of: HashMap<(u32, u32), u32> = HashMap::default();
+    for (id, &key) in segments.iter().enumerate() {
+        seg_of.insert(key, id as u32);
+    }
+    for (pi, p) in pieces.into_iter().enumerate() {
+        if !p.last_resort {
+            out.push(p);
+            continue;
+        }
+        let mut run: Vec<u32> = Vec::new();
+        for (i, w) in p.nodes.windows(2).enumerate() {
+            let keep = needed[seg_of[&(pi as u32, i as u32)] as usize];
+            let len = seg_len(w[0], w[1]);
+            if keep {
+                report.last_resort_kept_m += len;
+                if run.is_empty() {
+                    run.push(w[0]);
+                }
+                run.push(w[1]);
+            } else {
+                report.last_resort_dropped_m += len;
+                push_piece(
+                    &mut out,
+                    p.way,
+                    std::mem::take(&mut run),
+                    (p.forward, p.backward),
+                    true,
+                );
+            }
+        }
+        push_piece(&mut out, p.way, run, (p.forward, p.backward), true);
+    }
+    out
+}
+
+/// Distances from `from` over `adjacency` up to `reach` metres.
+fn bounded_distances(adjacency: &[Vec<(u32, f64)>], from: u32, reach: f64) -> HashMap<u32, f64> {
+    let mut dist: HashMap<u32, f64> = HashMap::default();
+    let mut heap = std::collections::BinaryHeap::new();
+    dist.insert(from, 0.0);
+    heap.push(Queued(0.0, from));
+    while let Some(Queued(d, v)) = heap.pop() {
+        if d > dist[&v] {
+            continue;
+        }
+        for &(w, len) in &adjacency[v as usize] {
+            let nd = d + len;
+            if nd <= reach && dist.get(&w).is_none_or(|&old| nd < old) {
+                dist.insert(w, nd);
+                heap.push(Queued(nd, w));
+            }
+        }
+    }
+    dist
 }
 
 /// Marks the raw nodes of the component to keep.

@@ -88,6 +88,10 @@ pub struct ImportReport {
     pub nodes_dropped: usize,
     /// Raw nodes before simplification, in the kept component.
     pub raw_nodes: usize,
+    /// Metres of last-resort ways kept: the regular network had no alternative.
+    pub last_resort_kept_m: f64,
+    /// Metres of last-resort ways left out: the regular network had an alternative.
+    pub last_resort_dropped_m: f64,
 }
 
 /// A directed street multigraph for one profile, with a spatial index.

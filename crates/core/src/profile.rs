@@ -32,6 +32,22 @@ pub struct Profile {
     pub name: String,
     /// `highway=*` values this PMD may use.
     pub highways: Vec<String>,
+    /// `highway=*` values this PMD may use only where a tag grants it (one of
+    /// [`Profile::override_keys`] with one of [`Profile::allow_values`]): e.g. a pedestrian
+    /// street with `bicycle=yes`, what most cities ask of fast PMDs.
+    #[serde(default)]
+    pub only_if_allowed: Vec<String>,
+    /// `highway=*` values this PMD rides only where its other ways offer no alternative:
+    /// a stretch of them between two points of the rest of the network is kept when that
+    /// network has no path between them at most [`Profile::last_resort_extra_m`] longer
+    /// than the stretch (a bridge, the one road across a rail line), and left out where
+    /// streets run alongside.
+    #[serde(default)]
+    pub last_resort: Vec<String>,
+    /// How much longer (metres) than a last-resort stretch an alternative may be and
+    /// still count as one: a detour a rider takes to stay off the main road.
+    #[serde(default = "default_last_resort_extra_m")]
+    pub last_resort_extra_m: f64,
     /// Whether `oneway` restrictions apply to this PMD.
     #[serde(default)]
     pub respect_oneway: bool,
@@ -50,8 +66,21 @@ pub struct Profile {
     pub lane_keys: Vec<String>,
 }
 
+/// How a profile may use a way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Access {
+    /// Part of the profile's network.
+    Regular,
+    /// Used only where the regular network offers no alternative ([`Profile::last_resort`]).
+    LastResort,
+}
+
 /// Highway classes no PMD may use, whatever a profile says.
 pub const NEVER_HIGHWAYS: &[&str] = &["motorway", "motorway_link", "trunk", "trunk_link"];
+
+fn default_last_resort_extra_m() -> f64 {
+    1000.0
+}
 
 fn default_override_keys() -> Vec<String> {
     ["bicycle", "electric_scooter", "pmd", "mofa"]
@@ -103,6 +132,11 @@ impl Profile {
                 "busway",
                 "bridleway",
             ]),
+            only_if_allowed: Vec::new(),
+            // Slow PMDs ride a primary road where nothing else crosses the gap: what their
+            // riders do, and without it a river or a ring road cuts their network in two.
+            last_resort: strings(&["primary", "primary_link"]),
+            last_resort_extra_m: default_last_resort_extra_m(),
             respect_oneway: false,
             override_keys: default_override_keys(),
             allow_values: default_allow_values(),
@@ -133,9 +167,13 @@ impl Profile {
                 "road",
                 "track",
                 "path",
-                "pedestrian",
                 "busway",
             ]),
+            // Pedestrian streets and footways only where the map lets bicycles (or PMDs)
+            // in: most cities keep fast devices off pedestrian-only streets.
+            only_if_allowed: strings(&["pedestrian", "footway"]),
+            last_resort: Vec::new(),
+            last_resort_extra_m: default_last_resort_extra_m(),
             respect_oneway: true,
             override_keys: default_override_keys(),
             allow_values: default_allow_values(),
@@ -156,14 +194,31 @@ impl Profile {
         })
     }
 
-    /// Whether a way with these tags belongs to this profile's network.
+    /// Whether a way with these tags belongs to this profile's network (last-resort
+    /// ways included: see [`Profile::access`]).
     pub fn accepts(&self, tags: &dyn TagLookup) -> bool {
-        let Some(highway) = tags.tag("highway") else {
-            return false;
+        self.access(tags).is_some()
+    }
+
+    /// How this PMD may use a way with these tags, if at all.
+    pub fn access(&self, tags: &dyn TagLookup) -> Option<Access> {
+        let highway = tags.tag("highway")?;
+        let listed = |list: &[String]| list.iter().any(|h| h == highway);
+        let access = if NEVER_HIGHWAYS.contains(&highway) {
+            return None;
+        } else if listed(&self.highways)
+            || listed(&self.only_if_allowed) && self.allows_by_override(tags)
+        {
+            Access::Regular
+        } else if listed(&self.last_resort) {
+            Access::LastResort
+        } else {
+            return None;
         };
-        if NEVER_HIGHWAYS.contains(&highway) || !self.highways.iter().any(|h| h == highway) {
-            return false;
-        }
+        self.open_to_this_pmd(tags, highway).then_some(access)
+    }
+
+    fn open_to_this_pmd(&self, tags: &dyn TagLookup, highway: &str) -> bool {
         if tags.tag("area") == Some("yes") {
             return false;
         }

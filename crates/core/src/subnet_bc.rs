@@ -682,16 +682,20 @@ mod tests {
     #[test]
     fn bounded_in_bytes_least_recently_used_out() {
         let g = graph();
-        let one = SubnetBc::compute(g, square(0), BcMode::Exact).heap_bytes();
-        assert!(one > 10_000, "{one} bytes");
-        // Room for two and a half entries.
-        let cache = BcCache::bounded(100, one * 5 / 2, BcCaps::NONE);
+        let bytes: Vec<usize> = (0..3)
+            .map(|i| SubnetBc::compute(g, square(i), BcMode::Exact).heap_bytes())
+            .collect();
+        assert!(bytes.iter().all(|&b| b > 2_000), "{bytes:?} bytes");
+        // Room for boxes 1 and 2 and half of box 0.
+        let room = bytes[1] + bytes[2] + bytes[0] / 2;
+        assert!(bytes[0] / 2 <= bytes[2], "{bytes:?}");
+        let cache = BcCache::bounded(100, room, BcCaps::NONE);
         for i in 0..3 {
             cache.get(g, square(i), BcMode::Exact);
         }
         let t = cache.totals();
         assert_eq!(t.entries, 2, "{t:?}");
-        assert!(t.bytes <= one * 5 / 2);
+        assert!(t.bytes <= room);
         // Box 0 went first; box 2 is still there.
         assert!(cache.get(g, square(2), BcMode::Exact).1);
         assert!(!cache.get(g, square(0), BcMode::Exact).1);

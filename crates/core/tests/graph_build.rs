@@ -151,7 +151,13 @@ fn osmnx_expected(file: &str, profile: &str) -> serde_json::Value {
 #[test]
 fn graphs_match_osmnx_on_the_same_extracts() {
     for file in ["kotka_clipped", "delhi_ina", "aguascalientes"] {
-        for profile in [Profile::type1(), Profile::type2()] {
+        // OSMnx has no last-resort rule: type1 is compared without it (its effect is
+        // tested in tests/last_resort.rs).
+        let type1 = Profile {
+            last_resort: Vec::new(),
+            ..Profile::type1()
+        };
+        for profile in [type1, Profile::type2()] {
             let g = load(
                 &format!("{file}.osm.pbf"),
                 &profile,

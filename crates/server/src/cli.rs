@@ -234,6 +234,14 @@ fn import(args: ImportArgs) -> anyhow::Result<()> {
                 r.components_dropped,
                 r.nodes_dropped
             );
+            if r.last_resort_kept_m + r.last_resort_dropped_m > 0.0 {
+                println!(
+                    "  {:<6} last-resort ways: {:.1} km kept (no alternative), {:.1} km left out",
+                    "",
+                    r.last_resort_kept_m / 1000.0,
+                    r.last_resort_dropped_m / 1000.0
+                );
+            }
         }
         if let Some(r) = map_zones {
             print!("  zones derivable from the map, by tag:\n{r}");

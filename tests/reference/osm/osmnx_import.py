@@ -55,8 +55,11 @@ from xml.sax.saxutils import quoteattr
 TYPE2_HIGHWAYS = frozenset(
     """cycleway primary primary_link secondary secondary_link tertiary
     tertiary_link unclassified residential living_street service road track
-    path pedestrian busway""".split()
+    path busway""".split()
 )
+# type2 rides these only where a PMD key grants it (Profile::only_if_allowed).
+TYPE2_ONLY_IF_ALLOWED = frozenset({"pedestrian", "footway"})
+PMD_KEYS = ("bicycle", "electric_scooter", "pmd", "mofa")  # Profile::override_keys
 TYPE1_HIGHWAYS = frozenset(
     """footway pedestrian living_street path cycleway residential service
     unclassified tertiary tertiary_link secondary secondary_link track road
@@ -109,12 +112,17 @@ def _access_ok(tags: dict[str, str]) -> bool:
     return True
 
 
+def _granted(tags: dict[str, str]) -> bool:
+    return any(tags.get(k) in BICYCLE_OVERRIDES_ACCESS for k in PMD_KEYS)
+
+
 def type2_passes(tags: dict[str, str]) -> bool:
+    highway = tags.get("highway")
     return (
-        tags.get("highway") in TYPE2_HIGHWAYS
+        (highway in TYPE2_HIGHWAYS or (highway in TYPE2_ONLY_IF_ALLOWED and _granted(tags)))
         and _access_ok(tags)
         and tags.get("area") != "yes"
-        and tags.get("bicycle") != "no"
+        and tags.get("bicycle") not in ("no", "dismount")
     )
 
 
