@@ -66,6 +66,11 @@ async fn metrics_count_requests_per_matched_route() {
     );
     let layer = send(s.clone(), get(&format!("/hazard-layer?bbox={bbox}"))).await;
     assert_eq!(layer.0, StatusCode::OK);
+    // The simulation counters move by a real /simulate request (nothing else in this
+    // test binary simulates).
+    let scrape =
+        |s: AppState| async move { String::from_utf8(send(s, get("/metrics")).await.2).unwrap() };
+    let before = scrape(s.clone()).await;
     assert_eq!(
         send(s.clone(), get("/simulate?preset=gate")).await.0,
         StatusCode::OK
@@ -97,15 +102,20 @@ async fn metrics_count_requests_per_matched_route() {
     has(r#"shyway_cache_misses_total{kind="betweenness"}"#);
     has(r#"shyway_cache_bytes{kind="betweenness"}"#);
     has("shyway_jobs_running");
-    let counter = |name: &str| -> f64 {
+    let counter_in = |text: &str, name: &str| -> f64 {
         text.lines()
-            .find(|l| l.starts_with(name))
+            .find(|l| l.starts_with(&format!("{name} ")))
             .and_then(|l| l.rsplit(' ').next())
             .and_then(|v| v.parse().ok())
             .unwrap_or(0.0)
     };
-    assert!(counter("shyway_sim_steps_total") >= 1.0, "{text}");
-    assert!(counter("shyway_simulations_total") >= 1.0);
+    let counter = |name: &str| counter_in(&text, name);
+    let moved = |name: &str| counter(name) - counter_in(&before, name);
+    assert!(
+        moved("shyway_sim_steps_total") >= 1.0,
+        "{before}\n---\n{text}"
+    );
+    assert_eq!(moved("shyway_simulations_total"), 1.0, "{text}");
     assert!(counter("shyway_bc_computations_total") >= 1.0);
     has("shyway_http_requests_in_flight");
 }
