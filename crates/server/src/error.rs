@@ -32,6 +32,9 @@ pub enum AppError {
     /// No such resource.
     #[error("{0}")]
     NotFound(String),
+    /// The path exists but does not take this method (the response keeps `Allow`).
+    #[error("{0}")]
+    MethodNotAllowed(String),
     /// Too many requests at once.
     #[error("the service is busy, try again shortly")]
     Overloaded,
@@ -72,6 +75,7 @@ impl AppError {
                 ("UnsupportedMediaType", StatusCode::UNSUPPORTED_MEDIA_TYPE)
             }
             AppError::NotFound(_) => ("NotFound", StatusCode::NOT_FOUND),
+            AppError::MethodNotAllowed(_) => ("MethodNotAllowed", StatusCode::METHOD_NOT_ALLOWED),
             AppError::Overloaded => ("Overloaded", StatusCode::SERVICE_UNAVAILABLE),
             AppError::Timeout(_) => ("Timeout", StatusCode::SERVICE_UNAVAILABLE),
             AppError::ShuttingDown => ("ShuttingDown", StatusCode::SERVICE_UNAVAILABLE),

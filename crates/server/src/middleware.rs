@@ -1,6 +1,7 @@
 //! HTTP layers around every route: CORS for dashboards and `ETag` / `Cache-Control` on
 //! successful GETs (compression is tower-http's `CompressionLayer`, added in `app.rs`).
 
+use crate::error::AppError;
 use axum::body::Body;
 use axum::body::HttpBody as _;
 use axum::extract::Request;
@@ -158,30 +159,34 @@ pub async fn json_errors(req: Request, next: Next) -> Response {
         response
     } else {
         let allow = response.headers().get(header::ALLOW).cloned();
-        let (status, code, message) = match status {
+        // The framework's status, as an `AppError` (whose match holds every code and
+        // status); the catch-all arms keep the framework's own status.
+        let (error, keep_status) = match status {
             StatusCode::METHOD_NOT_ALLOWED => (
-                status,
-                "MethodNotAllowed",
-                format!("{path} does not take {method}"),
+                AppError::MethodNotAllowed(format!("{path} does not take {method}")),
+                false,
             ),
             StatusCode::PAYLOAD_TOO_LARGE => (
-                status,
-                "PayloadTooLarge",
-                "the request body is over the limit (limits.max_body_bytes)".to_string(),
+                AppError::PayloadTooLarge(
+                    "the request body is over the limit (limits.max_body_bytes)".to_string(),
+                ),
+                false,
             ),
-            s if s.is_server_error() && path.starts_with("/static/") => (
-                StatusCode::NOT_FOUND,
-                "NotFound",
-                "no such file".to_string(),
-            ),
-            s if s.is_server_error() => (s, "Internal", "internal error".to_string()),
+            s if s.is_server_error() && path.starts_with("/static/") => {
+                (AppError::NotFound("no such file".to_string()), false)
+            }
+            s if s.is_server_error() => (AppError::Internal(String::new()), true),
             s => (
-                s,
-                "InvalidQuery",
-                s.canonical_reason().unwrap_or("bad request").to_string(),
+                AppError::InvalidQuery(s.canonical_reason().unwrap_or("bad request").to_string()),
+                true,
             ),
         };
-        let body = crate::error::ErrorBody { code, message };
+        let (code, error_status) = error.code_and_status();
+        let status = if keep_status { status } else { error_status };
+        let body = crate::error::ErrorBody {
+            code,
+            message: error.to_string(),
+        };
         let mut out = (status, axum::Json(body)).into_response();
         if let Some(allow) = allow {
             out.headers_mut().insert(header::ALLOW, allow);
@@ -260,6 +265,30 @@ mod tests {
         // POST is never tagged.
         let post = Request::post("/fixed").body(Body::empty()).unwrap();
         assert!(call(&app, post).await.headers().get(header::ETAG).is_none());
+    }
+
+    #[tokio::test]
+    async fn framework_errors_get_the_app_error_codes() {
+        use axum::routing::get;
+        let app = axum::Router::new()
+            .route("/only-get", get(|| async { "ok" }))
+            .route("/bare-408", get(|| async { StatusCode::REQUEST_TIMEOUT }))
+            .layer(axum::middleware::from_fn(json_errors));
+        let json = |r: Response| async move {
+            let body = axum::body::to_bytes(r.into_body(), 1024).await.unwrap();
+            serde_json::from_slice::<serde_json::Value>(&body).unwrap()
+        };
+        let del = Request::delete("/only-get").body(Body::empty()).unwrap();
+        let r = call(&app, del).await;
+        assert_eq!(r.status(), StatusCode::METHOD_NOT_ALLOWED);
+        assert!(r.headers().contains_key(header::ALLOW));
+        let v = json(r).await;
+        assert_eq!(v["code"], "MethodNotAllowed");
+        assert_eq!(v["message"], "/only-get does not take DELETE");
+        // Any other bare client error keeps its status, with the InvalidQuery code.
+        let r = call(&app, Request::get("/bare-408").body(Body::empty()).unwrap()).await;
+        assert_eq!(r.status(), StatusCode::REQUEST_TIMEOUT);
+        assert_eq!(json(r).await["code"], "InvalidQuery");
     }
 
     #[test]
