@@ -68,14 +68,6 @@ impl SpatialIndex {
         }
     }
 
-    /// The nearest node within `max_m` metres (planar distance in the local frame).
-    pub fn nearest_node(&self, frame: &LocalFrame, p: LonLat, max_m: f64) -> Option<(NodeIx, f64)> {
-        let q = frame.project(p);
-        let hit = self.nodes.nearest_neighbor(&q)?;
-        let d = hit.distance_2(&q).sqrt();
-        (d <= max_m).then_some((NodeIx(hit.data), d))
-    }
-
     /// Nodes whose position lies in the box `[min, max]` of the local frame (metres).
     pub fn nodes_in(&self, min: [f64; 2], max: [f64; 2]) -> Vec<NodeIx> {
         let env = rstar::AABB::from_corners(min, max);

@@ -129,24 +129,6 @@ impl Params {
             .ok_or_else(|| AppError::InvalidQuery(format!("missing {key}=LAT,LON")))
     }
 
-    /// A boolean (`true`/`false`/`1`/`0`).
-    pub fn flag(&mut self, key: &'static str) -> Result<Option<bool>> {
-        match self.take(key) {
-            None | Some(Value::Null) => Ok(None),
-            Some(Value::Bool(b)) => Ok(Some(b)),
-            Some(Value::String(s)) => match s.as_str() {
-                "true" | "1" | "yes" => Ok(Some(true)),
-                "false" | "0" | "no" => Ok(Some(false)),
-                _ => Err(AppError::InvalidQuery(format!(
-                    "{key} must be true or false"
-                ))),
-            },
-            Some(other) => Err(AppError::InvalidQuery(format!(
-                "{key} must be true or false, got {other}"
-            ))),
-        }
-    }
-
     /// Fails on any parameter not read: a typo should not pass silently.
     pub fn finish(self) -> Result<()> {
         if let Some(k) = self.map.keys().next() {

@@ -124,12 +124,6 @@ impl RenderState {
             ))
         }))
     }
-
-    /// `(hits, misses, entries)` of the tile cache.
-    pub fn cache_stats(&self) -> (u64, u64, usize) {
-        let (h, m) = self.inner.cache.stats();
-        (h, m, self.inner.cache.len())
-    }
 }
 
 /// A hazard overlay for zones with the band and intersection radii of `params`.
