@@ -128,7 +128,7 @@ impl SubnetBc {
     }
 
     /// Bytes this entry holds on the heap, counting the zone distances of
-    /// [`ZONE_SETS_KEPT`] zone sets whether computed yet or not (so that an entry's
+    /// `ZONE_SETS_KEPT` (2) zone sets whether computed yet or not (so that an entry's
     /// weight in the cache does not change after it is admitted).
     pub fn heap_bytes(&self) -> usize {
         let m = self.net.edge_count();

@@ -27,7 +27,7 @@
 /// * Obstacle force: like pysocialforce's (`sigma = 0.2 m`, range 3 m beyond the body), but from the
 ///   exact nearest point of the nearest segment only, so it does not depend on any sampling.
 /// * Moussaid 2009 social force with `lambda = 2`, `gamma = 0.35`, `n = 2`, `n' = 3` and the angle
-///   wrapped to (-pi, pi] (pysocialforce does not wrap it, see [`super::pysf`]).
+///   wrapped to (-pi, pi] (pysocialforce does not wrap it, see [`crate::forces::pysf`]).
 /// * Group forces (Moussaid 2010, `beta1 = 4`, `beta2 = 3`, `beta3 = 1`, vision half-angle 90 deg):
 ///   coherence `3 U_i` when i is farther than `(N-1)/2` m from the group's centre of mass;
 ///   gaze `-4 alpha_i v_i` with `alpha_i` the head rotation (rad) beyond 90 deg needed to see the

@@ -7,7 +7,7 @@
 //! | `two_opposite` | open space; two short walls `[6,-2,6,-0.6]`, `[14,1,14,2.5]` ending 0.6 m from the agents' straight paths | 2 PMDs: (0,0)->(20,0) and (20,0.4)->(0,0.4) |
 //! | `three_agents` | walls `[7,-2.5,7,-0.9]`, `[13,0.9,13,2.5]` | 3 PMDs: (0,0)->(20,0), (20,0.5)->(0,-0.5), (10,-8)->(10,8) crossing both |
 //! | `five_with_group` | open space | 5 PMDs: a group of two side by side (0,+-0.4)->(20,+-0.4), one against them (20,0)->(0,0), two crossing (10,-10)->(10,10) and (3,9)->(17,-9) |
-//! | `gate` | a wall along x = 0 from y = -8 to 8 with a 2.4 m gate (y in [-1.2, 1.2]); section = the gate | low crowd: 16 pedestrians + 4 PMDs, half entering (start x in [-14,-5]) and half leaving (x in [5,14]), y in [-5,5]; each goal is the start mirrored through a random point `c` of the gate (|y| <= 0.6), and the point 1.5 m past `c` on the far side is the agent's waypoint |
+//! | `gate` | a wall along x = 0 from y = -8 to 8 with a 2.4 m gate (y in [-1.2, 1.2]); section = the gate | low crowd: 16 pedestrians + 4 PMDs, half entering (start x in [-14,-5]) and half leaving (x in \[5,14\]), y in [-5,5]; each goal is the start mirrored through a random point `c` of the gate (|y| <= 0.6), and the point 1.5 m past `c` on the far side is the agent's waypoint |
 //! | `street_low` | street 50 m x 6 m: walls `[0,-3,50,-3]`, `[0,3,50,3]`; section = cross-section x = 25 | 20 pedestrians scattered along the street walking to either end (x = 0.5 or 49.5) + 4 PMDs riding end to end (2 each way) |
 //! | `street_heavy` | same street | 120 pedestrians (0.4 per m^2) + 8 PMDs |
 //!
