@@ -30,7 +30,8 @@ struct Case {
     anchor: [f64; 2],
 }
 
-/// Keys whose values vary between runs or machines; each must be redacted below.
+/// Keys whose values vary between runs or machines (timings), redacted in every snapshot;
+/// [`assert_only_known_varying`] refuses an answer with any other key that looks like one.
 const VARYING: &[&str] = &[".meta.timings_ms", ".meta.bc_ms"];
 
 fn fixture(file: &str) -> AppState {
@@ -103,7 +104,7 @@ fn assert_only_known_varying(v: &Value) {
     for p in found {
         assert!(
             VARYING.contains(&p.as_str()),
-            "{p} looks like a timing: redact it in snapshots.rs"
+            "{p} looks like a timing: add it to VARYING"
         );
     }
 }
@@ -269,6 +270,19 @@ fn simulate_summary(status: StatusCode, content_type: &str, body: &Value) -> Val
     })
 }
 
+/// Compares `summary` with `snapshots/snapshots__{name}.snap`, the request as its info, maps
+/// sorted and the [`VARYING`] keys redacted.
+fn snapshot(name: &str, uri: &str, summary: &Value) {
+    let mut settings = insta::Settings::clone_current();
+    settings.set_info(&uri);
+    settings.set_omit_expression(true);
+    settings.set_sort_maps(true);
+    for selector in VARYING {
+        settings.add_redaction(selector, "[varies]");
+    }
+    settings.bind(|| insta::assert_json_snapshot!(name, summary));
+}
+
 async fn snapshot_city(state: AppState, case: Case) {
     let name = case.name;
     let [fa, fo] = case.from;
@@ -278,11 +292,7 @@ async fn snapshot_city(state: AppState, case: Case) {
         let (status, ct, body) = get(&state, &uri).await;
         assert_only_known_varying(&body);
         let summary = route_summary(status, &ct, &body);
-        insta::with_settings!({ info => &uri, omit_expression => true, sort_maps => true }, {
-            insta::assert_json_snapshot!(format!("{name}__route_{profile}"), summary, {
-                ".meta.timings_ms" => "[timings]",
-            });
-        });
+        snapshot(&format!("{name}__route_{profile}"), &uri, &summary);
     }
 
     let [w, s, e, n] = case.bbox;
@@ -290,20 +300,14 @@ async fn snapshot_city(state: AppState, case: Case) {
     let (status, ct, body) = get(&state, &uri).await;
     assert_only_known_varying(&body);
     let summary = hazard_summary(status, &ct, &body);
-    insta::with_settings!({ info => &uri, omit_expression => true, sort_maps => true }, {
-        insta::assert_json_snapshot!(format!("{name}__hazard_layer"), summary, {
-            ".meta.bc_ms" => "[timing]",
-        });
-    });
+    snapshot(&format!("{name}__hazard_layer"), &uri, &summary);
 
     let [aa, ao] = case.anchor;
     let uri = format!("/simulate?preset=gate&pmd_type=type2&seed=7&anchor={aa},{ao}");
     let (status, ct, body) = get(&state, &uri).await;
     assert_only_known_varying(&body);
     let summary = simulate_summary(status, &ct, &body);
-    insta::with_settings!({ info => &uri, omit_expression => true, sort_maps => true }, {
-        insta::assert_json_snapshot!(format!("{name}__simulate"), summary);
-    });
+    snapshot(&format!("{name}__simulate"), &uri, &summary);
 }
 
 #[tokio::test]
