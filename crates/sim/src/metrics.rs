@@ -1,10 +1,13 @@
-//! Metrics gathered while the simulation runs (streaming, O(agents) memory).
+//! Metrics gathered while the simulation runs (streaming, O(agents) memory), and their
+//! assembly into [`Metrics`] when it ends (`Acc::into_metrics`).
 
 use std::collections::BTreeMap;
 
 use serde::Serialize;
 
 use crate::MAX_KINDS;
+use crate::geom::{V2, dot, norm, normalize, sub};
+use crate::scenario::{Resolved, Section};
 
 /// Closest approach between two agents.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -289,6 +292,171 @@ impl Acc {
                 time,
                 agents,
             });
+        }
+    }
+}
+
+/// What the metrics need to know about a finished run besides the accumulators.
+#[derive(Debug)]
+pub(crate) struct RunFacts<'a> {
+    pub r: &'a Resolved,
+    /// Arrival time per agent, s.
+    pub arrival: &'a [Option<f64>],
+    pub is_pmd: &'a [bool],
+    /// Body radius per agent, m.
+    pub radius: &'a [f64],
+    pub section: Option<Section>,
+    /// Simulated time, s.
+    pub sim_time: f64,
+    pub steps: u64,
+}
+
+impl Acc {
+    /// Count the agents `ids` (positions `pos`) in the density area of `sec` at one step.
+    pub(crate) fn observe_density(&mut self, sec: &Section, pos: &[V2], ids: &[u32]) {
+        let a = [sec.line[0], sec.line[1]];
+        let (u, len) = normalize(sub([sec.line[2], sec.line[3]], a));
+        let area = len * 2.0 * sec.depth_m;
+        if area > 0.0 {
+            let mut c = 0usize;
+            for &i in ids {
+                let r = sub(pos[i as usize], a);
+                let along = dot(r, u);
+                let across = r[0] * u[1] - r[1] * u[0];
+                if (0.0..=len).contains(&along) && across.abs() <= sec.depth_m {
+                    c += 1;
+                }
+            }
+            let d = c as f64 / area;
+            self.density_sum += d;
+            self.density_peak = self.density_peak.max(d);
+            self.density_samples += 1;
+        }
+    }
+
+    /// The run's [`Metrics`]: end and pass-by times, closest approaches, section flow and
+    /// density, sample spacing, per agent.
+    pub(crate) fn into_metrics(self, run: &RunFacts<'_>) -> Metrics {
+        let n = run.arrival.len();
+        let arrived = run.arrival.iter().filter(|a| a.is_some()).count();
+        let last = |sel: &dyn Fn(usize) -> bool| -> Option<f64> {
+            let mut any = false;
+            let mut m: f64 = 0.0;
+            for i in 0..n {
+                if sel(i) {
+                    any = true;
+                    m = m.max(run.arrival[i]?);
+                }
+            }
+            any.then_some(m)
+        };
+        let end = last(&|_| true);
+        let pmd_end = last(&|i| run.is_pmd[i]);
+        let ped_end = last(&|i| !run.is_pmd[i]);
+        let travel: Vec<f64> = run.arrival.iter().flatten().copied().collect();
+        let per_agent: Vec<AgentMetrics> = (0..n)
+            .map(|i| AgentMetrics {
+                agent: i,
+                kind: run.r.kind_names[run.r.kind_idx[i]].clone(),
+                travel_time_s: run.arrival[i],
+                pass_time_s: self.pass_time[i],
+                stopped_s: self.stopped[i],
+                below_shy_s: self.below_shy[i],
+                min_gap_m: self.min_gap[i].is_finite().then_some(self.min_gap[i]),
+            })
+            .collect();
+        let nk = run.r.kind_names.len();
+        let mut by_kinds = std::collections::BTreeMap::new();
+        for a in 0..nk {
+            for b in a..nk {
+                if let Some(p) = &self.pair[a * MAX_KINDS + b] {
+                    let (na, nb) = (&run.r.kind_names[a], &run.r.kind_names[b]);
+                    let key = if na <= nb {
+                        format!("{na}-{nb}")
+                    } else {
+                        format!("{nb}-{na}")
+                    };
+                    by_kinds.insert(
+                        key,
+                        Approach {
+                            centre_m: p.centre,
+                            gap_m: p.centre
+                                - run.r.kind_types[a].radius
+                                - run.r.kind_types[b].radius,
+                            time_s: p.time,
+                            agents: p.agents,
+                        },
+                    );
+                }
+            }
+        }
+        let closest = self.overall.as_ref().map(|p| Approach {
+            centre_m: p.centre,
+            gap_m: p.centre - run.radius[p.agents[0]] - run.radius[p.agents[1]],
+            time_s: p.time,
+            agents: p.agents,
+        });
+        let section = run.section.map(|sec| {
+            let mut passes: Vec<f64> = self.pass_time.iter().flatten().copied().collect();
+            passes.sort_by(f64::total_cmp);
+            let width = norm(sub([sec.line[2], sec.line[3]], [sec.line[0], sec.line[1]]));
+            // `None` also when the crossings are so close in time that the rate overflows
+            let flow = if passes.len() >= 2 {
+                let span = passes[passes.len() - 1] - passes[0];
+                (span > 0.0)
+                    .then(|| (passes.len() - 1) as f64 / span)
+                    .filter(|f| f.is_finite())
+            } else {
+                None
+            };
+            SectionMetrics {
+                line: sec.line,
+                width_m: width,
+                crossings: passes.len(),
+                first_pass_s: passes.first().copied(),
+                last_pass_s: passes.last().copied(),
+                flow_agents_per_s: flow,
+                specific_flow_per_m_s: flow.map(|f| f / width).filter(|f| f.is_finite()),
+                mean_flow_agents_per_s: if run.sim_time > 0.0 {
+                    passes.len() as f64 / run.sim_time
+                } else {
+                    0.0
+                },
+                density_area_m2: width * 2.0 * sec.depth_m,
+                mean_density_per_m2: if self.density_samples > 0 {
+                    self.density_sum / self.density_samples as f64
+                } else {
+                    0.0
+                },
+                peak_density_per_m2: self.density_peak,
+            }
+        });
+        Metrics {
+            agents: n,
+            arrived,
+            all_arrived: arrived == n,
+            end_time_s: end,
+            pmd_end_time_s: pmd_end,
+            pedestrian_end_time_s: ped_end,
+            mean_travel_time_s: (!travel.is_empty())
+                .then(|| travel.iter().sum::<f64>() / travel.len() as f64),
+            sim_time_s: run.sim_time,
+            steps: run.steps,
+            dt_s: run.r.dt,
+            shy_distance_m: run.r.shy,
+            time_below_shy_s: self.below_shy.iter().sum(),
+            pmd_time_below_shy_s: (0..n)
+                .filter(|&i| run.is_pmd[i])
+                .map(|i| self.below_shy[i])
+                .sum(),
+            stopped_time_s: self.stopped.iter().sum(),
+            stop_speed_mps: run.r.stop_speed,
+            closest_approach: closest,
+            closest_by_kinds: by_kinds,
+            approach_search_radius_m: (!run.r.exact).then_some(run.r.cutoff),
+            section,
+            spacing: self.spacing.finish(),
+            per_agent,
         }
     }
 }

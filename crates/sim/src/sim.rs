@@ -1,4 +1,5 @@
-//! The simulation loop.
+//! The simulation state and its step (the metrics it gathers are assembled in
+//! [`crate::metrics`]).
 
 use shyway_cancel::Cancel;
 use std::time::Instant;
@@ -10,7 +11,7 @@ use rayon::prelude::*;
 use crate::forces::{SKIP_EXACT, SKIP_GRID, paper, pysf, social_core_skip};
 use crate::geom::{V2, add, crossing, dot, nearest_on_segment, norm, normalize, scale, sub};
 use crate::grid::{Grid, SegmentIndex};
-use crate::metrics::{Acc, AgentMetrics, Approach, Metrics, SectionMetrics};
+use crate::metrics::{Acc, PairMin, RunFacts};
 use crate::outcome::{AgentTrack, Outcome};
 use crate::scenario::{Limits, Model, Resolved, Scenario, Section, WAYPOINT_RADIUS_M};
 use crate::types::Factors;
@@ -683,7 +684,7 @@ impl Simulation {
                     .as_ref()
                     .is_none_or(|p| o.nearest.0 < p.centre)
             {
-                self.acc.overall = Some(crate::metrics::PairMin {
+                self.acc.overall = Some(PairMin {
                     centre: o.nearest.0,
                     time: t,
                     agents: [i.min(o.nearest.1 as usize), i.max(o.nearest.1 as usize)],
@@ -691,24 +692,7 @@ impl Simulation {
             }
         }
         if let Some(sec) = self.section {
-            let a = [sec.line[0], sec.line[1]];
-            let (u, len) = normalize(sub([sec.line[2], sec.line[3]], a));
-            let area = len * 2.0 * sec.depth_m;
-            if area > 0.0 {
-                let mut c = 0usize;
-                for &i in &self.ids {
-                    let r = sub(self.pos[i as usize], a);
-                    let along = dot(r, u);
-                    let across = r[0] * u[1] - r[1] * u[0];
-                    if (0.0..=len).contains(&along) && across.abs() <= sec.depth_m {
-                        c += 1;
-                    }
-                }
-                let d = c as f64 / area;
-                self.acc.density_sum += d;
-                self.acc.density_peak = self.acc.density_peak.max(d);
-                self.acc.density_samples += 1;
-            }
+            self.acc.observe_density(&sec, &self.pos, &self.ids);
         }
     }
 
@@ -718,128 +702,15 @@ impl Simulation {
         self.finished = true;
         let n = self.n;
         let sim_time = self.time();
-        let arrived = self.arrival.iter().filter(|a| a.is_some()).count();
-        let last = |sel: &dyn Fn(usize) -> bool| -> Option<f64> {
-            let mut any = false;
-            let mut m: f64 = 0.0;
-            for i in 0..n {
-                if sel(i) {
-                    any = true;
-                    m = m.max(self.arrival[i]?);
-                }
-            }
-            any.then_some(m)
-        };
-        let end = last(&|_| true);
-        let pmd_end = last(&|i| self.is_pmd[i]);
-        let ped_end = last(&|i| !self.is_pmd[i]);
-        let travel: Vec<f64> = self.arrival.iter().flatten().copied().collect();
-        let per_agent: Vec<AgentMetrics> = (0..n)
-            .map(|i| AgentMetrics {
-                agent: i,
-                kind: self.kind_names[self.kind_of[i]].clone(),
-                travel_time_s: self.arrival[i],
-                pass_time_s: self.acc.pass_time[i],
-                stopped_s: self.acc.stopped[i],
-                below_shy_s: self.acc.below_shy[i],
-                min_gap_m: self.acc.min_gap[i]
-                    .is_finite()
-                    .then_some(self.acc.min_gap[i]),
-            })
-            .collect();
-        let nk = self.kind_names.len();
-        let mut by_kinds = std::collections::BTreeMap::new();
-        for a in 0..nk {
-            for b in a..nk {
-                if let Some(p) = &self.acc.pair[a * MAX_KINDS + b] {
-                    let (na, nb) = (&self.kind_names[a], &self.kind_names[b]);
-                    let key = if na <= nb {
-                        format!("{na}-{nb}")
-                    } else {
-                        format!("{nb}-{na}")
-                    };
-                    by_kinds.insert(
-                        key,
-                        Approach {
-                            centre_m: p.centre,
-                            gap_m: p.centre
-                                - self.r.kind_types[a].radius
-                                - self.r.kind_types[b].radius,
-                            time_s: p.time,
-                            agents: p.agents,
-                        },
-                    );
-                }
-            }
-        }
-        let closest = self.acc.overall.as_ref().map(|p| Approach {
-            centre_m: p.centre,
-            gap_m: p.centre - self.radius[p.agents[0]] - self.radius[p.agents[1]],
-            time_s: p.time,
-            agents: p.agents,
-        });
-        let section = self.section.map(|sec| {
-            let mut passes: Vec<f64> = self.acc.pass_time.iter().flatten().copied().collect();
-            passes.sort_by(f64::total_cmp);
-            let width = norm(sub([sec.line[2], sec.line[3]], [sec.line[0], sec.line[1]]));
-            // `None` also when the crossings are so close in time that the rate overflows
-            let flow = if passes.len() >= 2 {
-                let span = passes[passes.len() - 1] - passes[0];
-                (span > 0.0)
-                    .then(|| (passes.len() - 1) as f64 / span)
-                    .filter(|f| f.is_finite())
-            } else {
-                None
-            };
-            SectionMetrics {
-                line: sec.line,
-                width_m: width,
-                crossings: passes.len(),
-                first_pass_s: passes.first().copied(),
-                last_pass_s: passes.last().copied(),
-                flow_agents_per_s: flow,
-                specific_flow_per_m_s: flow.map(|f| f / width).filter(|f| f.is_finite()),
-                mean_flow_agents_per_s: if sim_time > 0.0 {
-                    passes.len() as f64 / sim_time
-                } else {
-                    0.0
-                },
-                density_area_m2: width * 2.0 * sec.depth_m,
-                mean_density_per_m2: if self.acc.density_samples > 0 {
-                    self.acc.density_sum / self.acc.density_samples as f64
-                } else {
-                    0.0
-                },
-                peak_density_per_m2: self.acc.density_peak,
-            }
-        });
-        let metrics = Metrics {
-            agents: n,
-            arrived,
-            all_arrived: arrived == n,
-            end_time_s: end,
-            pmd_end_time_s: pmd_end,
-            pedestrian_end_time_s: ped_end,
-            mean_travel_time_s: (!travel.is_empty())
-                .then(|| travel.iter().sum::<f64>() / travel.len() as f64),
-            sim_time_s: sim_time,
+        let metrics = self.acc.into_metrics(&RunFacts {
+            r: &self.r,
+            arrival: &self.arrival,
+            is_pmd: &self.is_pmd,
+            radius: &self.radius,
+            section: self.section,
+            sim_time,
             steps: self.k,
-            dt_s: self.r.dt,
-            shy_distance_m: self.r.shy,
-            time_below_shy_s: self.acc.below_shy.iter().sum(),
-            pmd_time_below_shy_s: (0..n)
-                .filter(|&i| self.is_pmd[i])
-                .map(|i| self.acc.below_shy[i])
-                .sum(),
-            stopped_time_s: self.acc.stopped.iter().sum(),
-            stop_speed_mps: self.r.stop_speed,
-            closest_approach: closest,
-            closest_by_kinds: by_kinds,
-            approach_search_radius_m: (!self.r.exact).then_some(self.r.cutoff),
-            section,
-            spacing: self.acc.spacing.finish(),
-            per_agent,
-        };
+        });
         let dt = self.r.dt;
         let agents = (0..n)
             .map(|i| AgentTrack {
@@ -850,7 +721,7 @@ impl Simulation {
                 arrival_s: self.arrival[i],
             })
             .collect();
-        let steps = self.steps_done();
+        let steps = self.k;
         Outcome {
             model: self.model,
             dt,
