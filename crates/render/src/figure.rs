@@ -4,6 +4,7 @@
 use crate::base::{BaseLayer, add_polyline, round_stroke};
 use crate::hazard::{HazardLayer, ramp};
 use crate::mercator::{MercRect, View, project};
+use crate::palette;
 use crate::text::{draw_text, text_width};
 use crate::tile::encode_png;
 use shyway_core::{BBox, LonLat};
@@ -78,10 +79,10 @@ impl LegendItem {
 }
 
 fn background() -> Color {
-    Color::from_rgba8(0xf2, 0xef, 0xe9, 0xff)
+    palette::map_background()
 }
 fn ink() -> Color {
-    Color::from_rgba8(0x22, 0x22, 0x22, 0xff)
+    palette::ink()
 }
 
 /// A figure being drawn.

@@ -165,7 +165,7 @@ pub fn run(args: EvaluateArgs) -> anyhow::Result<()> {
     let names: Vec<&str> = ex.columns.iter().map(|c| c.name.as_str()).collect();
     std::fs::write(
         args.out.join("increments.png"),
-        crate::charts::histograms_png(
+        shyway_render::chart::histograms_png(
             &names,
             &incs,
             "route length increment over the shortest route (%)",

@@ -1,10 +1,9 @@
 //! The Shyway service: configuration, city loading, the axum router and the command line.
 //!
-//! Domain logic lives in `shyway-core` and `shyway-sim`; this crate turns HTTP and
-//! command-line input into calls to them.
+//! Domain logic lives in `shyway-core` and `shyway-sim`, pictures in `shyway-render`; this crate
+//! turns HTTP and command-line input into calls to them.
 
 pub mod app;
-pub mod charts;
 pub mod city;
 pub mod cli;
 pub mod config;
@@ -18,6 +17,7 @@ pub mod render_cli;
 pub mod routes;
 pub mod serve;
 pub mod sim_cli;
+pub mod sim_png;
 pub mod state;
 pub mod work;
 pub mod zones_cli;

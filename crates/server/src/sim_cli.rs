@@ -167,7 +167,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         );
     }
     if let Some(path) = &args.png {
-        let png = shyway_sim::render::trajectories_png(&out, args.width, args.height);
+        let png = crate::sim_png::trajectories_png(&out, args.width, args.height);
         std::fs::write(path, png).with_context(|| format!("writing {}", path.display()))?;
         eprintln!("wrote {}", path.display());
     }

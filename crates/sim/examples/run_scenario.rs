@@ -1,12 +1,13 @@
 //! Run a scenario JSON file and print the GeoJSON outcome.
 //!
-//! `cargo run -p shyway-sim --release --example run_scenario -- SCENARIO.json [OUT.png]`
-//! (a preset instead of a file: `preset:NAME:PMD_TYPE[:MODEL]`).
+//! `cargo run -p shyway-sim --release --example run_scenario -- SCENARIO.json`
+//! (a preset instead of a file: `preset:NAME:PMD_TYPE[:MODEL]`). For a PNG of the trajectories
+//! use `shyway simulate --png` (the pictures are drawn by `shyway-render`).
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let Some(src) = args.get(1) else {
-        eprintln!("usage: run_scenario SCENARIO.json|preset:NAME:PMD_TYPE [OUT.png]");
+        eprintln!("usage: run_scenario SCENARIO.json|preset:NAME:PMD_TYPE[:MODEL]");
         std::process::exit(2);
     };
     let scenario: shyway_sim::Scenario = if let Some(p) = src.strip_prefix("preset:") {
@@ -26,10 +27,5 @@ fn main() {
         serde_json::from_slice(&std::fs::read(src).expect("read scenario")).expect("parse scenario")
     };
     let out = shyway_sim::run(&scenario, &shyway_sim::Limits::unlimited()).expect("run");
-    #[cfg(feature = "render")]
-    if let Some(png) = args.get(2) {
-        std::fs::write(png, shyway_sim::render::trajectories_png(&out, 900, 600))
-            .expect("write png");
-    }
     println!("{}", out.to_geojson());
 }

@@ -11,8 +11,8 @@
 //!   [`forces::pysf`]. Cross-checked against the package in `tests/pysocialforce_crosscheck.rs`.
 //!
 //! Entry points: [`Scenario`] (serde), [`Limits`], [`run`] -> [`Outcome`],
-//! [`Outcome::to_geojson`], [`presets::build`], [`sweep()`], and with the default `render` feature
-//! [`render::trajectories_png`].
+//! [`Outcome::to_geojson`], [`presets::build`], [`sweep()`]. Pictures of an [`Outcome`] are drawn
+//! by `shyway-render` (`trajectories_png`, from plain data), called by the server.
 //!
 //! ## Neighbour search and its error
 //! Agent-agent forces use a uniform grid with a cut-off (default [`DEFAULT_CUTOFF_M`] = 10 m,
@@ -60,8 +60,6 @@ mod grid;
 pub mod metrics;
 pub mod outcome;
 pub mod presets;
-#[cfg(feature = "render")]
-pub mod render;
 pub mod scenario;
 mod sim;
 pub mod sweep;

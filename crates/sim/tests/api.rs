@@ -1,4 +1,4 @@
-//! Public API: determinism, presets, GeoJSON, limits, sweep, rendering, properties.
+//! Public API: determinism, presets, GeoJSON, limits, sweep, properties.
 
 use std::time::Duration;
 
@@ -182,19 +182,6 @@ fn sweep_reports_progress() {
     assert_eq!(calls.first(), Some(&(0, 8)));
     assert_eq!(calls.last(), Some(&(8, 8)));
     assert!(rows.iter().any(|r| r.pedestrians == 5));
-}
-
-#[cfg(feature = "render")]
-#[test]
-fn png_renders() {
-    let out = run(
-        &presets::build("five_with_group", "type1").unwrap(),
-        &Limits::default(),
-    )
-    .unwrap();
-    let png = shyway_sim::render::trajectories_png(&out, 640, 480);
-    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
-    assert!(png.len() > 1000);
 }
 
 proptest! {

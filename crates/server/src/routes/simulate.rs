@@ -8,7 +8,7 @@
 //!
 //! The answer is the GeoJSON FeatureCollection of [`shyway_sim::Outcome::to_geojson`]
 //! (`application/geo+json`) or the Fig. 6-style PNG of
-//! [`shyway_sim::render::trajectories_png`]. Runs go to [`crate::work::Work::run`], bounded by the
+//! [`crate::sim_png::trajectories_png`]. Runs go to [`crate::work::Work::run`], bounded by the
 //! `[limits]` of the configuration (agents, steps, samples, wall time). Every failure has the
 //! JSON shape of [`AppError`]; limits answer 400 with code `TooBig`, as everywhere.
 
@@ -288,10 +288,7 @@ pub fn run_blocking(
             serde_json::to_vec(&out.to_geojson()).map_err(|e| AppError::Internal(e.to_string()))?,
             "application/geo+json",
         ),
-        Format::Png(w, h) => (
-            shyway_sim::render::trajectories_png(&out, w, h),
-            "image/png",
-        ),
+        Format::Png(w, h) => (crate::sim_png::trajectories_png(&out, w, h), "image/png"),
     };
     let mut r = Response::new(Body::from(bytes));
     r.headers_mut()

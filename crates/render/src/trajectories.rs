@@ -1,104 +1,54 @@
-//! PNG plots of trajectories like the study's Fig. 6 (feature `render`, tiny-skia).
+//! PNG plots of simulated trajectories like the study's Fig. 6.
 //!
 //! One colour per agent, group members share one; the start is a big circle, the end a small
-//! dot; obstacles black, the section dashed grey; axes in metres with ticks and labels from a
-//! tiny built-in 5x7 bitmap font; a legend on the right.
+//! dot; obstacles in ink, the section dashed grey; axes in metres with ticks and labels; a
+//! legend on the right. Text is DejaVu Sans ([`crate::text`]), colours come from
+//! [`crate::palette`].
+//!
+//! Takes plain data ([`Scene`], local metres), so this crate does not depend on the simulation:
+//! the server turns a `shyway_sim::Outcome` into a [`Scene`].
 
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, StrokeDash, Transform};
 
-use crate::outcome::Outcome;
+use crate::palette;
+use crate::text;
 
-const PALETTE: [(u8, u8, u8); 12] = [
-    (31, 119, 180),
-    (255, 127, 14),
-    (44, 160, 44),
-    (214, 39, 40),
-    (148, 103, 189),
-    (140, 86, 75),
-    (227, 119, 194),
-    (127, 127, 127),
-    (188, 189, 34),
-    (23, 190, 207),
-    (0, 0, 128),
-    (128, 0, 0),
-];
-
-/// 5x7 glyphs, one `u8` per row (low 5 bits, MSB = left column).
-fn glyph(c: char) -> [u8; 7] {
-    match c.to_ascii_uppercase() {
-        '0' => [0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E],
-        '1' => [0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E],
-        '2' => [0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F],
-        '3' => [0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E],
-        '4' => [0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02],
-        '5' => [0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E],
-        '6' => [0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E],
-        '7' => [0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08],
-        '8' => [0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E],
-        '9' => [0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C],
-        'A' => [0x0E, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11],
-        'B' => [0x1E, 0x11, 0x11, 0x1E, 0x11, 0x11, 0x1E],
-        'C' => [0x0E, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0E],
-        'D' => [0x1C, 0x12, 0x11, 0x11, 0x11, 0x12, 0x1C],
-        'E' => [0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x1F],
-        'F' => [0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x10],
-        'G' => [0x0E, 0x11, 0x10, 0x17, 0x11, 0x11, 0x0F],
-        'H' => [0x11, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11],
-        'I' => [0x0E, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E],
-        'J' => [0x07, 0x02, 0x02, 0x02, 0x02, 0x12, 0x0C],
-        'K' => [0x11, 0x12, 0x14, 0x18, 0x14, 0x12, 0x11],
-        'L' => [0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1F],
-        'M' => [0x11, 0x1B, 0x15, 0x15, 0x11, 0x11, 0x11],
-        'N' => [0x11, 0x11, 0x19, 0x15, 0x13, 0x11, 0x11],
-        'O' => [0x0E, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E],
-        'P' => [0x1E, 0x11, 0x11, 0x1E, 0x10, 0x10, 0x10],
-        'Q' => [0x0E, 0x11, 0x11, 0x11, 0x15, 0x12, 0x0D],
-        'R' => [0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11],
-        'S' => [0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E],
-        'T' => [0x1F, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04],
-        'U' => [0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E],
-        'V' => [0x11, 0x11, 0x11, 0x11, 0x11, 0x0A, 0x04],
-        'W' => [0x11, 0x11, 0x11, 0x15, 0x15, 0x15, 0x0A],
-        'X' => [0x11, 0x11, 0x0A, 0x04, 0x0A, 0x11, 0x11],
-        'Y' => [0x11, 0x11, 0x11, 0x0A, 0x04, 0x04, 0x04],
-        'Z' => [0x1F, 0x01, 0x02, 0x04, 0x08, 0x10, 0x1F],
-        '-' => [0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00],
-        '.' => [0x00, 0x00, 0x00, 0x00, 0x00, 0x0C, 0x0C],
-        ':' => [0x00, 0x0C, 0x0C, 0x00, 0x0C, 0x0C, 0x00],
-        '(' => [0x02, 0x04, 0x08, 0x08, 0x08, 0x04, 0x02],
-        ')' => [0x08, 0x04, 0x02, 0x02, 0x02, 0x04, 0x08],
-        '_' => [0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x1F],
-        '+' => [0x00, 0x04, 0x04, 0x1F, 0x04, 0x04, 0x00],
-        ',' => [0x00, 0x00, 0x00, 0x00, 0x0C, 0x04, 0x08],
-        _ => [0; 7],
-    }
+/// One agent's trajectory.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Track<'a> {
+    /// Positions `[x, y]` in metres, one per recorded time step.
+    pub samples: &'a [[f64; 2]],
+    /// Kind name, shown in the legend.
+    pub kind: &'a str,
+    /// Group: the members of one group share a colour and a legend row.
+    pub group: Option<u32>,
 }
 
-fn text(pm: &mut Pixmap, s: &str, x: f32, y: f32, scale: f32, color: Color) {
-    let mut paint = Paint::default();
-    paint.set_color(color);
-    for (k, c) in s.chars().enumerate() {
-        let g = glyph(c);
-        let ox = x + k as f32 * 6.0 * scale;
-        for (row, bits) in g.iter().enumerate() {
-            for col in 0..5 {
-                if bits & (0x10 >> col) != 0
-                    && let Some(r) = Rect::from_xywh(
-                        ox + col as f32 * scale,
-                        y + row as f32 * scale,
-                        scale,
-                        scale,
-                    )
-                {
-                    pm.fill_rect(r, &paint, Transform::identity(), None);
-                }
-            }
-        }
-    }
+/// What a trajectory plot shows, in local metres.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Scene<'a> {
+    /// The agents, in request order (legend rows are numbered by this index).
+    pub tracks: Vec<Track<'a>>,
+    /// Obstacle segments `[x1, y1, x2, y2]`.
+    pub obstacles: &'a [[f64; 4]],
+    /// The section line `[x1, y1, x2, y2]`, drawn dashed.
+    pub section: Option<[f64; 4]>,
+}
+
+/// Text size in pixels for a bitmap-era `scale` (1 or 2): the cap height of DejaVu Sans at this
+/// size is about the 7 px per scale step the old 5x7 labels had.
+fn text_size(scale: f32) -> f32 {
+    10.0 * scale
+}
+
+/// Draws `s` with the top of its capitals at `y` (the layout below was made for top-aligned
+/// labels).
+fn put_text(pm: &mut Pixmap, s: &str, x: f32, y: f32, scale: f32, color: Color) {
+    text::draw_text(pm, s, x, y + 7.0 * scale, text_size(scale), color);
 }
 
 fn text_width(s: &str, scale: f32) -> f32 {
-    s.chars().count() as f32 * 6.0 * scale
+    text::text_width(s, text_size(scale))
 }
 
 fn nice_step(range: f64, target: f64) -> f64 {
@@ -129,12 +79,12 @@ fn fmt_tick(v: f64, step: f64) -> String {
 /// Largest picture side, pixels (a 8192 x 8192 picture is 256 MiB of pixels).
 pub const MAX_SIDE: u32 = 8192;
 
-/// Render the trajectories of `out` as a PNG of `width` x `height` pixels (each at least 200 x
+/// Render the trajectories of `scene` as a PNG of `width` x `height` pixels (each at least 200 x
 /// 150, at most [`MAX_SIDE`]; values outside are raised or lowered).
-pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
+pub fn trajectories_png(scene: &Scene<'_>, width: u32, height: u32) -> Vec<u8> {
     let (w, h) = (width.clamp(200, MAX_SIDE), height.clamp(150, MAX_SIDE));
     let mut pm = Pixmap::new(w, h).expect("non-zero size");
-    pm.fill(Color::WHITE);
+    pm.fill(palette::paper());
     let scale_txt = if w >= 600 { 2.0 } else { 1.0 };
     let (ml, mr, mt, mb) = (
         16.0 + 8.0 * 6.0 * scale_txt as f64,
@@ -153,10 +103,10 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
         x1 = x1.max(p[0]);
         y1 = y1.max(p[1]);
     };
-    for a in &out.agents {
+    for a in &scene.tracks {
         a.samples.iter().for_each(|p| grow(*p));
     }
-    for o in &out.obstacles {
+    for o in scene.obstacles {
         grow([o[0], o[1]]);
         grow([o[2], o[3]]);
     }
@@ -174,9 +124,9 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
     let tx = |x: f64| (ml + (x - x0) * s) as f32;
     let ty = |y: f64| (mt + plot_h - (y - y0) * s) as f32;
 
-    let black = Color::from_rgba8(0, 0, 0, 255);
-    let grey = Color::from_rgba8(150, 150, 150, 255);
-    let light = Color::from_rgba8(230, 230, 230, 255);
+    let black = palette::ink();
+    let grey = palette::muted();
+    let light = palette::grid();
     let mut paint = Paint {
         anti_alias: true,
         ..Paint::default()
@@ -200,7 +150,7 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
             pm.stroke_path(&p, &paint, &thin, Transform::identity(), None);
         }
         let l = fmt_tick(x, sx);
-        text(
+        put_text(
             &mut pm,
             &l,
             tx(x) - text_width(&l, scale_txt) / 2.0,
@@ -221,7 +171,7 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
             pm.stroke_path(&p, &paint, &thin, Transform::identity(), None);
         }
         let l = fmt_tick(y, sy);
-        text(
+        put_text(
             &mut pm,
             &l,
             tx(x0) - text_width(&l, scale_txt) - 4.0,
@@ -237,8 +187,8 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
         paint.set_color(black);
         pm.stroke_path(&p, &paint, &thin, Transform::identity(), None);
     }
-    let xl = "X (M)";
-    text(
+    let xl = "x (m)";
+    put_text(
         &mut pm,
         xl,
         tx((x0 + x1) / 2.0) - text_width(xl, scale_txt) / 2.0,
@@ -246,11 +196,10 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
         scale_txt,
         black,
     );
-    text(&mut pm, "Y (M)", 4.0, mt as f32, scale_txt, black);
+    put_text(&mut pm, "y (m)", 4.0, mt as f32, scale_txt, black);
 
     // section
-    if let Some(sec) = &out.section {
-        let l = sec.line;
+    if let Some(l) = scene.section {
         let mut pb = PathBuilder::new();
         pb.move_to(tx(l[0]), ty(l[1]));
         pb.line_to(tx(l[2]), ty(l[3]));
@@ -269,7 +218,7 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
         width: 4.0,
         ..Stroke::default()
     };
-    for o in &out.obstacles {
+    for o in scene.obstacles {
         let mut pb = PathBuilder::new();
         pb.move_to(tx(o[0]), ty(o[1]));
         pb.line_to(tx(o[2]), ty(o[3]));
@@ -281,8 +230,8 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
 
     // colours: one per agent, shared within a group
     let mut keys: Vec<(Option<u32>, usize)> = Vec::new();
-    let color_idx: Vec<usize> = out
-        .agents
+    let color_idx: Vec<usize> = scene
+        .tracks
         .iter()
         .enumerate()
         .map(|(i, a)| {
@@ -299,15 +248,12 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
             }
         })
         .collect();
-    let col = |k: usize| {
-        let (r, g, b) = PALETTE[k % PALETTE.len()];
-        Color::from_rgba8(r, g, b, 255)
-    };
+    let col = |k: usize| palette::series(k, 255);
     let line = Stroke {
         width: 2.0,
         ..Stroke::default()
     };
-    for (i, a) in out.agents.iter().enumerate() {
+    for (i, a) in scene.tracks.iter().enumerate() {
         paint.set_color(col(color_idx[i]));
         if a.samples.len() >= 2 {
             let mut pb = PathBuilder::new();
@@ -343,9 +289,9 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
     let max_rows = ((h as f32 - ly - 3.0 * row) / row).max(1.0) as usize;
     for (n, key) in keys.iter().enumerate() {
         if n + 1 >= max_rows && keys.len() > max_rows {
-            text(
+            put_text(
                 &mut pm,
-                &format!("+{} MORE", keys.len() - n),
+                &format!("+{} more", keys.len() - n),
                 lx,
                 ly,
                 scale_txt,
@@ -354,12 +300,12 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
             ly += row;
             break;
         }
-        let members: Vec<usize> = (0..out.agents.len())
+        let members: Vec<usize> = (0..scene.tracks.len())
             .filter(|&i| color_idx[i] == n)
             .collect();
-        let kind = &out.agents[members[0]].kind;
+        let kind = scene.tracks[members[0]].kind;
         let label = match key.0 {
-            Some(g) => format!("G{g} {kind} X{}", members.len()),
+            Some(g) => format!("G{g} {kind} ×{}", members.len()),
             None => format!("{} {kind}", members[0]),
         };
         paint.set_color(col(n));
@@ -367,7 +313,7 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
             pm.fill_rect(r, &paint, Transform::identity(), None);
         }
         let short: String = label.chars().take(20).collect();
-        text(&mut pm, &short, lx + 10.0 * scale_txt, ly, scale_txt, black);
+        put_text(&mut pm, &short, lx + 10.0 * scale_txt, ly, scale_txt, black);
         ly += row;
     }
     ly += row / 2.0;
@@ -375,9 +321,9 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
     if let Some(c) = PathBuilder::from_circle(lx + 4.0, ly + 3.5 * scale_txt, 7.0) {
         pm.fill_path(&c, &paint, FillRule::Winding, Transform::identity(), None);
     }
-    text(
+    put_text(
         &mut pm,
-        "START",
+        "start",
         lx + 14.0 + 4.0 * scale_txt,
         ly,
         scale_txt,
@@ -387,9 +333,9 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
     if let Some(c) = PathBuilder::from_circle(lx + 4.0, ly + 3.5 * scale_txt, 3.0) {
         pm.fill_path(&c, &paint, FillRule::Winding, Transform::identity(), None);
     }
-    text(
+    put_text(
         &mut pm,
-        "END",
+        "end",
         lx + 14.0 + 4.0 * scale_txt,
         ly,
         scale_txt,
@@ -397,4 +343,113 @@ pub fn trajectories_png(out: &Outcome, width: u32, height: u32) -> Vec<u8> {
     );
 
     pm.encode_png().unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two agents crossing and a group of two walking side by side, a wall and a section.
+    fn scene<'a>(tracks: &'a [Vec<[f64; 2]>], obstacles: &'a [[f64; 4]]) -> Scene<'a> {
+        let kinds = ["pedestrian", "type1", "pedestrian", "pedestrian"];
+        let groups = [None, None, Some(7), Some(7)];
+        Scene {
+            tracks: tracks
+                .iter()
+                .zip(kinds)
+                .zip(groups)
+                .map(|((s, kind), group)| Track {
+                    samples: s,
+                    kind,
+                    group,
+                })
+                .collect(),
+            obstacles,
+            section: Some([5.0, -3.0, 5.0, 3.0]),
+        }
+    }
+
+    fn tracks() -> Vec<Vec<[f64; 2]>> {
+        let line = |y0: f64, dx: f64, dy: f64| -> Vec<[f64; 2]> {
+            (0..40)
+                .map(|k| [k as f64 * dx, y0 + k as f64 * dy])
+                .collect()
+        };
+        vec![
+            line(-2.0, 0.25, 0.1),
+            line(2.0, 0.25, -0.1),
+            line(-1.0, 0.2, 0.0),
+            line(-0.5, 0.2, 0.0),
+        ]
+    }
+
+    fn has(pm: &Pixmap, rgb: (u8, u8, u8)) -> bool {
+        pm.pixels().iter().any(|p| {
+            let c = p.demultiply();
+            (c.red(), c.green(), c.blue()) == rgb && c.alpha() == 255
+        })
+    }
+
+    #[test]
+    fn png_size_colours_and_determinism() {
+        let t = tracks();
+        let obstacles = [[0.0, 4.0, 10.0, 4.0]];
+        let s = scene(&t, &obstacles);
+        let png = trajectories_png(&s, 640, 480);
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        assert!(png.len() > 1000);
+        assert_eq!(
+            png,
+            trajectories_png(&s, 640, 480),
+            "same input, same bytes"
+        );
+        let pm = Pixmap::decode_png(&png).unwrap();
+        assert_eq!((pm.width(), pm.height()), (640, 480));
+        // three colours: one per lone agent, one shared by the group; no fourth
+        for k in 0..3 {
+            assert!(has(&pm, palette::SERIES[k]), "colour {k} missing");
+        }
+        assert!(!has(&pm, palette::SERIES[3]), "the group has one colour");
+        let ink = palette::ink();
+        let ink = (
+            (ink.red() * 255.0) as u8,
+            (ink.green() * 255.0) as u8,
+            (ink.blue() * 255.0) as u8,
+        );
+        assert!(has(&pm, ink), "obstacles, frame and text in ink");
+    }
+
+    #[test]
+    fn sizes_are_clamped_and_empty_scenes_render() {
+        let png = trajectories_png(&Scene::default(), 10, 100_000);
+        let pm = Pixmap::decode_png(&png).unwrap();
+        assert_eq!((pm.width(), pm.height()), (200, MAX_SIDE));
+        let t = tracks();
+        let small = trajectories_png(&scene(&t, &[]), 300, 200);
+        let pm = Pixmap::decode_png(&small).unwrap();
+        assert_eq!((pm.width(), pm.height()), (300, 200));
+    }
+
+    #[test]
+    fn many_agents_fold_the_legend() {
+        let t: Vec<Vec<[f64; 2]>> = (0..60)
+            .map(|k| vec![[0.0, k as f64], [10.0, k as f64]])
+            .collect();
+        let s = Scene {
+            tracks: t
+                .iter()
+                .map(|s| Track {
+                    samples: s,
+                    kind: "pedestrian",
+                    group: None,
+                })
+                .collect(),
+            ..Scene::default()
+        };
+        let pm = Pixmap::decode_png(&trajectories_png(&s, 400, 300)).unwrap();
+        assert_eq!((pm.width(), pm.height()), (400, 300));
+        for k in 0..palette::SERIES.len() {
+            assert!(has(&pm, palette::SERIES[k]), "colour {k} missing");
+        }
+    }
 }

@@ -1,16 +1,11 @@
 //! Small statistical charts for reports (distributions of the evaluation's increments).
+//!
+//! They take plain numbers; the text is DejaVu Sans ([`crate::text`]) and the colours come from
+//! [`crate::palette`].
 
-use shyway_render::text::{draw_text, text_width};
-use tiny_skia::{Color, Paint, PathBuilder, Pixmap, Rect, Stroke, Transform};
-
-const PALETTE: [(u8, u8, u8); 6] = [
-    (31, 119, 180),
-    (255, 127, 14),
-    (44, 160, 44),
-    (214, 39, 40),
-    (148, 103, 189),
-    (140, 86, 75),
-];
+use crate::palette;
+use crate::text::{draw_text, text_width};
+use tiny_skia::{Paint, PathBuilder, Pixmap, Rect, Stroke, Transform};
 
 /// One histogram panel per series, stacked, sharing the x axis (in the series' unit).
 ///
@@ -20,8 +15,8 @@ pub fn histograms_png(names: &[&str], series: &[Vec<f64>], x_label: &str) -> Vec
     let (w, panel_h, top, left, right, bottom) = (900u32, 170u32, 50u32, 70u32, 30u32, 60u32);
     let h = top + panel_h * series.len().max(1) as u32 + bottom;
     let mut pm = Pixmap::new(w, h).expect("non-zero size");
-    pm.fill(Color::WHITE);
-    let black = Color::from_rgba8(30, 30, 30, 255);
+    pm.fill(palette::paper());
+    let black = palette::ink();
     let mut all: Vec<f64> = series
         .iter()
         .flatten()
@@ -46,9 +41,8 @@ pub fn histograms_png(names: &[&str], series: &[Vec<f64>], x_label: &str) -> Vec
             counts[b] += 1;
         }
         let max = counts.iter().copied().max().unwrap_or(1).max(1) as f32;
-        let (r, g, b) = PALETTE[k % PALETTE.len()];
         let mut paint = Paint::default();
-        paint.set_color_rgba8(r, g, b, 220);
+        paint.set_color(palette::series(k, 220));
         let bar_w = plot_w / bins as f32;
         let inner_h = panel_h as f32 - 40.0;
         for (i, c) in counts.iter().enumerate() {
@@ -75,7 +69,9 @@ pub fn histograms_png(names: &[&str], series: &[Vec<f64>], x_label: &str) -> Vec
         axis(&mut pm, left as f32, y0 + 20.0 + inner_h, plot_w);
         let mean_x = left as f32 + (mean / (bin_w * bins as f64)) as f32 * plot_w;
         let mut mp = Paint::default();
-        mp.set_color_rgba8(0, 0, 0, 200);
+        let mut mean_ink = palette::ink();
+        mean_ink.set_alpha(200.0 / 255.0);
+        mp.set_color(mean_ink);
         if let Some(path) = line(mean_x, y0 + 20.0, mean_x, y0 + 20.0 + inner_h) {
             pm.stroke_path(
                 &path,
@@ -121,7 +117,7 @@ fn line(x0: f32, y0: f32, x1: f32, y1: f32) -> Option<tiny_skia::Path> {
 
 fn axis(pm: &mut Pixmap, x: f32, y: f32, w: f32) {
     let mut p = Paint::default();
-    p.set_color_rgba8(60, 60, 60, 255);
+    p.set_color(palette::ink());
     if let Some(path) = line(x, y, x + w, y) {
         pm.stroke_path(
             &path,
@@ -133,5 +129,42 @@ fn axis(pm: &mut Pixmap, x: f32, y: f32, w: f32) {
             Transform::identity(),
             None,
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn histograms_size_colours_and_determinism() {
+        let a: Vec<f64> = (0..200).map(|k| (k % 37) as f64 * 0.7).collect();
+        let b: Vec<f64> = (0..50).map(|k| k as f64 * 0.3).chain([f64::NAN]).collect();
+        let png = histograms_png(
+            &["social", "battery"],
+            &[a.clone(), b.clone()],
+            "increment (%)",
+        );
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        assert_eq!(
+            png,
+            histograms_png(&["social", "battery"], &[a, b], "increment (%)")
+        );
+        let pm = Pixmap::decode_png(&png).unwrap();
+        assert_eq!((pm.width(), pm.height()), (900, 50 + 2 * 170 + 60));
+        let bar = |k: usize| {
+            let c = palette::series(k, 220);
+            pm.pixels().iter().any(|p| {
+                let d = p.demultiply();
+                (d.red() as i32 - (c.red() * 255.0) as i32).abs() <= 40
+                    && (d.blue() as i32 - (c.blue() * 255.0) as i32).abs() <= 40
+                    && (d.green() as i32 - (c.green() * 255.0) as i32).abs() <= 40
+                    && d.alpha() == 255
+                    && (d.red(), d.green(), d.blue()) != (255, 255, 255)
+            })
+        };
+        assert!(bar(0) && bar(1));
+        let empty = Pixmap::decode_png(&histograms_png(&[], &[], "x")).unwrap();
+        assert_eq!((empty.width(), empty.height()), (900, 50 + 170 + 60));
     }
 }
