@@ -245,20 +245,22 @@ pub fn readable_name(stem: &str) -> String {
 
 /// Where the loaded city is, for the page: its extent, a centre where the network is
 /// densest and the default place of a simulation.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Area {
     /// Union of the graphs' boxes, `[west, south, east, north]`.
     pub bbox: [f64; 4],
-    /// Median node position over all graphs (where the network is densest).
+    /// Median node position over all graphs (where the network is densest), `{lon, lat}`.
+    #[schema(value_type = Object)]
     pub centre: LonLat,
     /// Where a simulation runs unless asked elsewhere.
     pub sim_anchor: SimAnchor,
 }
 
 /// The default place of a simulation.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct SimAnchor {
-    /// The point.
+    /// The point, `{lon, lat}`.
+    #[schema(value_type = Object)]
     pub pos: LonLat,
     /// The zone's name, when it has one.
     pub name: Option<String>,

@@ -4,6 +4,31 @@ use axum::Json;
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
+use utoipa::ToSchema;
+use utoipa::openapi::schema::{ObjectBuilder, Type};
+
+/// Every `code` an error body may carry.
+pub const CODES: &[&str] = &[
+    "InvalidQuery",
+    "InvalidValue",
+    "TooBig",
+    "NoSegment",
+    "NoRoute",
+    "PayloadTooLarge",
+    "UnsupportedMediaType",
+    "NotFound",
+    "MethodNotAllowed",
+    "Overloaded",
+    "Timeout",
+    "ShuttingDown",
+    "Internal",
+];
+
+fn error_codes() -> ObjectBuilder {
+    ObjectBuilder::new()
+        .schema_type(Type::String)
+        .enum_values(Some(CODES.iter().copied()))
+}
 
 /// An error a client sees. Each variant has a stable `code`.
 #[derive(Debug, thiserror::Error)]
@@ -49,10 +74,18 @@ pub enum AppError {
 /// A `Result` whose error is [`AppError`].
 pub type Result<T> = std::result::Result<T, AppError>;
 
-/// The JSON body of every error.
-#[derive(Debug, Serialize)]
+/// The JSON body of every error. The codes and their statuses: `InvalidQuery` (400, a
+/// malformed or missing parameter, or a body that is not valid JSON), `InvalidValue` (400, a
+/// well-formed value out of range: unknown preset or profile, NaN, ...), `TooBig` (400, more
+/// work than the configured limits allow, refused before any work), `NoSegment` (422, a
+/// point too far from the street network), `NoRoute` (422, no route between the points or
+/// no network in the box), `PayloadTooLarge` (413), `UnsupportedMediaType` (415, the body is
+/// not `application/json`), `NotFound` (404), `MethodNotAllowed` (405), `Overloaded`,
+/// `Timeout` and `ShuttingDown` (503 with `Retry-After`), `Internal` (500, a bug).
+#[derive(Debug, Serialize, ToSchema)]
 pub struct ErrorBody {
     /// Stable machine-readable code.
+    #[schema(schema_with = error_codes)]
     pub code: &'static str,
     /// Human-readable explanation.
     pub message: String,

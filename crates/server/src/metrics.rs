@@ -188,6 +188,9 @@ pub fn sim_steps(n: u64) {
 }
 
 /// `GET /metrics`: the Prometheus text exposition format.
+#[utoipa::path(get, path = "/metrics", tag = "service",
+    summary = "Prometheus metrics (text exposition format)",
+    responses((status = 200, description = "Metrics", content_type = "text/plain", body = String)))]
 pub async fn render() -> Response {
     let body = handle().map(|h| h.render()).unwrap_or_default();
     let mut response = body.into_response();

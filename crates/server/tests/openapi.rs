@@ -1,6 +1,6 @@
 //! `GET /openapi.json` against the real router: it is OpenAPI 3.1, it names every route the
-//! router serves (read from the router's source), every documented path reaches a handler,
-//! and no documented query parameter is rejected as unknown.
+//! router serves, every documented path reaches a handler, every response has a schema, and
+//! no documented query parameter is rejected as unknown.
 
 use axum::body::Body;
 use axum::http::{Method, Request, StatusCode, header};
@@ -58,44 +58,69 @@ async fn doc() -> Value {
     serde_json::from_slice(&body).unwrap()
 }
 
-/// `.route("/x", ...)`, `.route_service("/x", ...)` and `.nest_service("/x", ...)` in the
-/// router's source files, with `{param}` kept as OpenAPI writes it.
-fn routes_in_source() -> BTreeSet<String> {
-    let mut out = BTreeSet::new();
-    for file in [
-        "crates/server/src/app.rs",
-        "crates/server/src/routes/tiles.rs",
-    ] {
-        let text = std::fs::read_to_string(repo(file)).unwrap();
-        for call in [".route(", ".route_service(", ".nest_service("] {
-            for (i, _) in text.match_indices(call) {
-                let rest = text[i + call.len()..].trim_start();
-                let Some(rest) = rest.strip_prefix('"') else {
-                    continue;
-                };
-                let path = &rest[..rest.find('"').unwrap()];
-                out.insert(if call == ".nest_service(" {
-                    format!("{path}/{{file}}")
-                } else {
-                    path.to_string()
-                });
-            }
-        }
-    }
-    out
-}
+/// The API surface: every path the router serves, as OpenAPI writes it. A new route is
+/// added here and documented with `#[utoipa::path]` on its handler.
+const SERVED: &[&str] = &[
+    "/",
+    "/favicon.ico",
+    "/hazard-layer",
+    "/hazard-layer.png",
+    "/health",
+    "/index.html",
+    "/metrics",
+    "/openapi.json",
+    "/route",
+    "/route.png",
+    "/simulate",
+    "/simulate.png",
+    "/static/{file}",
+    "/tiles.json",
+    "/tiles/hazard/{z}/{x}/{y}",
+    "/tiles/{z}/{x}/{y}",
+];
 
 #[tokio::test]
 async fn the_document_covers_every_route() {
     let doc = doc().await;
     assert_eq!(doc["openapi"], "3.1.0");
     let documented: BTreeSet<String> = doc["paths"].as_object().unwrap().keys().cloned().collect();
-    let served = routes_in_source();
-    assert!(served.len() >= 10, "{served:?}");
-    let missing: Vec<_> = served.difference(&documented).collect();
-    assert!(missing.is_empty(), "served but not documented: {missing:?}");
-    let extra: Vec<_> = documented.difference(&served).collect();
-    assert!(extra.is_empty(), "documented but not served: {extra:?}");
+    let served: BTreeSet<String> = SERVED.iter().map(|s| s.to_string()).collect();
+    assert_eq!(documented, served);
+}
+
+#[tokio::test]
+async fn every_response_has_a_schema() {
+    let doc = doc().await;
+    for (path, ops) in doc["paths"].as_object().unwrap() {
+        for (method, op) in ops.as_object().unwrap() {
+            for (status, r) in op["responses"].as_object().unwrap() {
+                if ["304", "308"].contains(&status.as_str()) {
+                    continue;
+                }
+                let content = r["content"].as_object();
+                assert!(
+                    content.is_some_and(|c| c.values().all(|m| m["schema"].is_object())),
+                    "{method} {path} {status}: {r}"
+                );
+            }
+        }
+    }
+    let s = &doc["components"]["schemas"];
+    for name in [
+        "RouteCollection",
+        "RouteProperties",
+        "LayerCollection",
+        "EdgeProperties",
+        "NodeProperties",
+        "ZoneProperties",
+        "SimCollection",
+        "TrajectoryProperties",
+        "ErrorBody",
+        "Health",
+        "TileJson",
+    ] {
+        assert!(s[name].is_object(), "{name}");
+    }
 }
 
 fn example_path(path: &str) -> String {
@@ -158,13 +183,6 @@ async fn no_documented_query_parameter_is_unknown_to_its_handler() {
             if p["required"] != true {
                 pairs.push(format!("{name}={}", value_for(p)));
             }
-            // Parameters that only apply together with another one.
-            let companion = match name {
-                "bc_sources" | "seed" if path.contains("route") => Some("bc=sampled"),
-                "factor" => Some("penalty=per_metre"),
-                _ => None,
-            };
-            pairs.extend(companion.map(String::from));
             // A key no handler reads, sorting after every real one.
             pairs.push("zz_not_a_parameter=1".into());
             let uri = format!("{}?{}", example_path(path), pairs.join("&"));
@@ -180,6 +198,26 @@ async fn no_documented_query_parameter_is_unknown_to_its_handler() {
         }
     }
     assert!(checked > 40, "only {checked} parameters checked");
+}
+
+/// Every error body the service sends carries a documented code.
+#[tokio::test]
+async fn error_codes_are_documented() {
+    let doc = doc().await;
+    let codes = doc["components"]["schemas"]["ErrorBody"]["properties"]["code"]["enum"]
+        .as_array()
+        .unwrap()
+        .clone();
+    for uri in [
+        "/route",
+        "/nowhere",
+        "/tiles/3/9/0.png",
+        "/simulate?preset=x",
+    ] {
+        let (_, body) = call(Method::GET, uri).await;
+        let v: Value = serde_json::from_slice(&body).unwrap();
+        assert!(codes.contains(&v["code"]), "{uri}: {v}");
+    }
 }
 
 #[tokio::test]

@@ -312,7 +312,7 @@ async fn query_errors_answer_400_with_the_json_error_shape() {
         ("/simulate?preset=gate&colour=red", "InvalidQuery"),
         ("/simulate?preset=gate&preset=gate", "InvalidQuery"),
         ("/simulate?preset=gate&format=svg", "InvalidValue"),
-        ("/simulate?preset=gate&width=600", "InvalidQuery"),
+        ("/simulate?preset=gate&width=10", "InvalidValue"),
         ("/simulate?preset=gate&format=png&width=10", "InvalidValue"),
         (
             "/simulate?preset=gate&format=png&width=100000",

@@ -86,8 +86,6 @@ async fn tiles_outside_the_data_are_small_and_valid() {
 async fn impossible_tiles_are_400_invalid_value() {
     for uri in [
         "/tiles/21/0/0.png",
-        "/tiles/3/8/0.png",
-        "/tiles/3/0/8.png",
         "/tiles/z/0/0.png",
         "/tiles/3/-1/0.png",
         "/tiles/3/0/0.jpg",
@@ -102,6 +100,17 @@ async fn impossible_tiles_are_400_invalid_value() {
     }
     let a = get("/tiles/3/0/0.png?colour=red").await;
     assert_eq!(a.status, StatusCode::BAD_REQUEST);
+    // A well-formed address outside the world at its zoom: no such tile (the document
+    // cannot say that x and y stay below 2^z, so this is not a malformed request).
+    for uri in [
+        "/tiles/3/8/0.png",
+        "/tiles/3/0/8.png",
+        "/tiles/hazard/1/2/0.png",
+    ] {
+        let a = get(uri).await;
+        assert_eq!(a.status, StatusCode::NOT_FOUND, "{uri}");
+        assert_eq!(a.json()["code"], "NotFound", "{uri}");
+    }
 }
 
 #[tokio::test]

@@ -5,26 +5,49 @@
 //! `width`, `height` (pixels, 200-4000) and `title`.
 
 use crate::embedded::ATTRIBUTION;
+use crate::error::ErrorBody;
 use crate::error::{AppError, Result};
-use crate::routes::hazard_layer::LayerRequest;
-use crate::routes::params::Params;
-use crate::routes::route::{RouteRequest, profile_graph, run};
-use crate::routes::tiles::{Png, RenderState, hazard_layer_for, png_response};
+use crate::routes::hazard_layer::{LayerQuery, LayerRequest};
+use crate::routes::params::{HazardQuery, Params, de, string_enum};
+use crate::routes::route::{RouteBody, RouteQuery, RouteRequest, profile_graph, run};
+use crate::routes::tiles::{Binary, Png, RenderState, hazard_layer_for, png_response};
 use axum::extract::{RawQuery, State};
 use axum::http::HeaderMap;
 use axum::response::Response;
+use serde::Deserialize;
 use shyway_core::route::{RoutePath, score_edges_until};
 use shyway_core::subnet::SquareBox;
 use shyway_core::{BcMode, Cancel, LonLat, StreetGraph};
 use shyway_render::figure::{Figure, RouteComparison, route_comparison};
 use shyway_render::{EdgeValues, FigureOptions};
+use utoipa::IntoParams;
+use utoipa::openapi::schema::ObjectBuilder;
 
 /// Smallest and largest figure side, pixels.
 const SIDE: std::ops::RangeInclusive<f64> = 200.0..=4000.0;
 
+/// Size and title of a PNG figure.
+#[derive(Debug, Clone, Default, Deserialize, IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct FigureQuery {
+    /// Width in pixels (200-4000, default 1200).
+    #[serde(default, deserialize_with = "de::number")]
+    #[param(value_type = Option<u32>, minimum = 200, maximum = 4000)]
+    pub width: Option<f64>,
+    /// Height in pixels (200-4000, default 900).
+    #[serde(default, deserialize_with = "de::number")]
+    #[param(value_type = Option<u32>, minimum = 200, maximum = 4000)]
+    pub height: Option<f64>,
+    /// Title (at most 200 characters; empty for none).
+    #[serde(default)]
+    #[param(max_length = 200)]
+    pub title: Option<String>,
+}
+
 fn figure_options(p: &mut Params, default_title: String) -> Result<FigureOptions> {
-    let mut side = |key: &'static str, default: f64| -> Result<u32> {
-        let v = p.number(key)?.unwrap_or(default);
+    let q: FigureQuery = p.typed()?;
+    let side = |key: &'static str, v: Option<f64>, default: f64| -> Result<u32> {
+        let v = v.unwrap_or(default);
         if !SIDE.contains(&v) || v.fract() != 0.0 {
             return Err(AppError::InvalidValue(format!(
                 "{key} = {v}: must be a whole number of pixels between {} and {}",
@@ -34,9 +57,9 @@ fn figure_options(p: &mut Params, default_title: String) -> Result<FigureOptions
         }
         Ok(v as u32)
     };
-    let width = side("width", 1200.0)?;
-    let height = side("height", 900.0)?;
-    let title = match p.string("title")? {
+    let width = side("width", q.width, 1200.0)?;
+    let height = side("height", q.height, 900.0)?;
+    let title = match q.title {
         Some(t) if t.chars().count() > 200 => {
             return Err(AppError::InvalidValue(
                 "title is longer than 200 characters".into(),
@@ -63,6 +86,20 @@ async fn blocking(
     Ok(Png::new(bytes))
 }
 
+/// `GET /hazard-layer.png`: what the edges are shaded by.
+#[derive(Debug, Clone, Default, Deserialize, IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct ShadeQuery {
+    /// `bc` (default), `score` or `none`.
+    #[serde(default)]
+    #[param(schema_with = shade_schema)]
+    pub shade: Option<String>,
+}
+
+fn shade_schema() -> ObjectBuilder {
+    string_enum(&["bc", "score", "none"])
+}
+
 /// What edges of a hazard map are shaded by.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Shade {
@@ -82,7 +119,7 @@ pub fn parse_hazard_map(
 ) -> Result<(LayerRequest, Shade, FigureOptions)> {
     let mut p = Params::from_query(query)?;
     let opts = figure_options(&mut p, String::new())?;
-    let shade = match p.string("shade")?.as_deref() {
+    let shade = match p.typed::<ShadeQuery>()?.shade.as_deref() {
         None | Some("bc") => Shade::Bc,
         Some("score") => Shade::Score,
         Some("none") => Shade::None,
@@ -156,6 +193,16 @@ pub fn hazard_map_png(
 }
 
 /// `GET /hazard-layer.png?bbox=MIN_LON,MIN_LAT,MAX_LON,MAX_LAT&profile=type1[&shade=bc|score|none]`
+#[utoipa::path(get, path = "/hazard-layer.png", tag = "maps",
+    summary = "Figure of a box's hazard layer",
+    params(LayerQuery, ShadeQuery, HazardQuery, FigureQuery),
+    responses(
+        (status = 200, description = "The figure", content_type = "image/png", body = Binary),
+        (status = 304, description = "Unchanged (If-None-Match)"),
+        (status = 400, description = "Malformed or out-of-range parameter", body = ErrorBody),
+        (status = 422, description = "The box holds no network", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
+    ))]
 pub async fn hazard_layer_png(
     State(rs): State<RenderState>,
     RawQuery(q): RawQuery,
@@ -187,7 +234,9 @@ pub fn parse_route_figure(
 ) -> Result<(RouteRequest, FigureOptions)> {
     let mut p = Params::from_query(query)?;
     let opts = figure_options(&mut p, String::new())?;
-    let req = RouteRequest::parse(&rs.app, p)?;
+    let body = RouteBody::from_query(&mut p)?;
+    p.finish()?;
+    let req = RouteRequest::parse(&rs.app, body)?;
     Ok((req, opts))
 }
 
@@ -248,6 +297,16 @@ pub fn route_figure_png(
 }
 
 /// `GET /route.png?from=LAT,LON&to=LAT,LON&profile=type1[&preset=..]`
+#[utoipa::path(get, path = "/route.png", tag = "maps",
+    summary = "Figure of the social and the shortest route",
+    params(RouteQuery, HazardQuery, FigureQuery),
+    responses(
+        (status = 200, description = "The figure", content_type = "image/png", body = Binary),
+        (status = 304, description = "Unchanged (If-None-Match)"),
+        (status = 400, description = "Malformed or out-of-range parameter", body = ErrorBody),
+        (status = 422, description = "A point off the network, or no route", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
+    ))]
 pub async fn route_png(
     State(rs): State<RenderState>,
     RawQuery(q): RawQuery,

@@ -2,24 +2,27 @@
 //! sees it, plus the zones with their bands and the nodes classed as in the study's Fig. 1.
 
 use crate::embedded::ATTRIBUTION;
+use crate::error::ErrorBody;
 use crate::error::{AppError, Result};
 use crate::middleware::{not_modified, query_tag, with_tag};
-use crate::routes::params::Params;
-use crate::routes::route::profile_graph;
+use crate::routes::params::{HazardQuery, Params, de, string_enum, text};
+use crate::routes::route::{FeatureCollectionType, FeatureType, LineString, Size, profile_graph};
 use crate::state::AppState;
 use axum::Json;
 use axum::extract::{RawQuery, State};
 use axum::http::HeaderMap;
 use axum::response::{IntoResponse, Response};
-use serde_json::{Value, json};
+use serde::{Deserialize, Serialize};
 use shyway_core::NodeIx;
 use shyway_core::geometry::LocalFrame;
 use shyway_core::hazard::{ProjectedZones, ZoneDistances};
 use shyway_core::route::{SubnetBc, score_edges_until};
 use shyway_core::subnet::SquareBox;
-use shyway_core::zones::{ZoneKind, ZoneShape, Zones};
+use shyway_core::zones::{ZoneKind, ZoneShape, ZoneSource, Zones};
 use shyway_core::{BBox, BcMode, Cancel, HazardParams, LonLat, StreetGraph};
 use std::sync::Arc;
+use utoipa::openapi::schema::ObjectBuilder;
+use utoipa::{IntoParams, ToSchema};
 
 /// A parsed hazard-layer request.
 #[derive(Debug, Clone)]
@@ -32,17 +35,35 @@ pub struct LayerRequest {
     pub params: HazardParams,
 }
 
+/// The query of `GET /hazard-layer` and `GET /hazard-layer.png` (with [`HazardQuery`]).
+#[derive(Debug, Clone, Default, Deserialize, IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct LayerQuery {
+    /// The box, `MIN_LON,MIN_LAT,MAX_LON,MAX_LAT` (side at most `max_box_side_m`).
+    #[serde(default, deserialize_with = "de::numbers4")]
+    #[param(required, schema_with = bbox_schema)]
+    pub bbox: Option<[f64; 4]>,
+    /// A configured profile (built in: `type1`, the default, and `type2`).
+    #[serde(default)]
+    pub profile: Option<String>,
+}
+
+fn bbox_schema() -> ObjectBuilder {
+    let lon = r"-?0*(180(\.0+)?|(1[0-7][0-9]|[1-9]?[0-9])(\.[0-9]+)?)";
+    let lat = r"-?0*(90(\.0+)?|[1-8]?[0-9](\.[0-9]+)?)";
+    text(&format!("^{lon},{lat},{lon},{lat}$"))
+}
+
 impl LayerRequest {
     /// Reads and checks the parameters.
     pub fn parse(state: &AppState, mut p: Params) -> Result<Self> {
-        let v = p.numbers("bbox")?.ok_or_else(|| {
+        let q: LayerQuery = p.typed()?;
+        let params = p.hazard()?;
+        p.finish()?;
+        let v = q.bbox.ok_or_else(|| {
             AppError::InvalidQuery("missing bbox=MIN_LON,MIN_LAT,MAX_LON,MAX_LAT".into())
         })?;
-        let [min_lon, min_lat, max_lon, max_lat] = v[..] else {
-            return Err(AppError::InvalidQuery(
-                "bbox takes four numbers: MIN_LON,MIN_LAT,MAX_LON,MAX_LAT".into(),
-            ));
-        };
+        let [min_lon, min_lat, max_lon, max_lat] = v;
         let bbox = BBox {
             min_lon,
             min_lat,
@@ -56,10 +77,8 @@ impl LayerRequest {
                 "bbox {v:?} is not a box: expected MIN_LON < MAX_LON and MIN_LAT < MAX_LAT within WGS84 ranges"
             )));
         }
-        let profile = p.string("profile")?.unwrap_or_else(|| "type1".into());
+        let profile = q.profile.unwrap_or_else(|| "type1".into());
         profile_graph(state, &profile)?;
-        let params = p.hazard()?;
-        p.finish()?;
         let limit = state.config().limits.max_box_side_m;
         let side = SquareBox::from_bbox(bbox).side_m;
         if side > limit {
@@ -75,12 +94,251 @@ impl LayerRequest {
     }
 }
 
+/// `"edge"`.
+#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum EdgeLayer {
+    /// The only value.
+    Edge,
+}
+
+/// `"zone"`.
+#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ZoneLayer {
+    /// The only value.
+    Zone,
+}
+
+/// `"node"`.
+#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum NodeLayer {
+    /// The only value.
+    Node,
+}
+
+/// An edge of the sub-network with its scores.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct EdgeProperties {
+    /// `edge`.
+    pub layer: EdgeLayer,
+    /// OSM id of the first node.
+    pub u: i64,
+    /// OSM id of the second node.
+    pub v: i64,
+    /// Key among parallel edges.
+    pub key: u16,
+    /// OSM way id.
+    pub way_id: i64,
+    /// The way's `highway` tag.
+    pub highway: String,
+    /// The way's name.
+    pub name: Option<String>,
+    /// Whether the way has a cycle lane.
+    pub lane: bool,
+    /// Metres.
+    pub length_m: f64,
+    /// HAZ score.
+    pub haz: f64,
+    /// PA score.
+    pub pa: f64,
+    /// IC score.
+    pub ic: f64,
+    /// Raw edge betweenness.
+    pub bc_raw: f64,
+    /// Betweenness scaled to `[0, bc_max]`.
+    pub bc: f64,
+    /// HAZ + PA + BC + IC.
+    pub score: f64,
+}
+
+/// An edge as a GeoJSON Feature.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct EdgeFeature {
+    /// `Feature`.
+    #[serde(rename = "type")]
+    pub kind: FeatureType,
+    /// The edge's geometry.
+    pub geometry: LineString,
+    /// Its scores.
+    pub properties: EdgeProperties,
+}
+
+/// `"Point"`.
+#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
+pub enum PointType {
+    /// The only value.
+    Point,
+}
+
+/// A GeoJSON Point.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct Point {
+    /// `Point`.
+    #[serde(rename = "type")]
+    pub kind: PointType,
+    /// `[lon, lat]`.
+    pub coordinates: [f64; 2],
+}
+
+/// `"Polygon"`.
+#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
+pub enum PolygonType {
+    /// The only value.
+    Polygon,
+}
+
+/// A GeoJSON Polygon.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct Polygon {
+    /// `Polygon`.
+    #[serde(rename = "type")]
+    pub kind: PolygonType,
+    /// Rings of `[lon, lat]` positions, the outer first.
+    pub coordinates: Vec<Vec<[f64; 2]>>,
+}
+
+/// A zone's geometry.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum ZoneGeometry {
+    /// A point zone.
+    Point(Point),
+    /// A polygon zone.
+    Polygon(Polygon),
+}
+
+/// A zone with its bands.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct ZoneProperties {
+    /// `zone`.
+    pub layer: ZoneLayer,
+    /// `shared_space`, `intersection` or `charging_station`.
+    #[schema(schema_with = zone_kinds)]
+    pub kind: ZoneKind,
+    /// The zone's name.
+    pub name: Option<String>,
+    /// Outer radii of its bands, metres.
+    pub bands_m: Vec<f64>,
+}
+
+fn zone_kinds() -> ObjectBuilder {
+    string_enum(&["shared_space", "intersection", "charging_station"])
+}
+
+/// A zone as a GeoJSON Feature.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct ZoneFeature {
+    /// `Feature`.
+    #[serde(rename = "type")]
+    pub kind: FeatureType,
+    /// Where the zone is.
+    pub geometry: ZoneGeometry,
+    /// What it is.
+    pub properties: ZoneProperties,
+}
+
+/// A node's class, as in the study's Fig. 1.
+#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum NodeClass {
+    /// Within 100 m of a shared space.
+    #[serde(rename = "zone_100")]
+    Zone100,
+    /// Within 200 m.
+    #[serde(rename = "zone_200")]
+    Zone200,
+    /// Within 300 m.
+    #[serde(rename = "zone_300")]
+    Zone300,
+    /// Within the PA radius of a specific intersection.
+    #[serde(rename = "intersection_100")]
+    Intersection100,
+}
+
+/// A classified node.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct NodeProperties {
+    /// `node`.
+    pub layer: NodeLayer,
+    /// Its class.
+    pub class: NodeClass,
+    /// OSM id.
+    pub osm_id: i64,
+    /// Distance to the nearest shared space, metres.
+    pub zone_m: f64,
+    /// Distance to the nearest specific intersection, metres.
+    pub intersection_m: f64,
+}
+
+/// A node as a GeoJSON Feature.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct NodeFeature {
+    /// `Feature`.
+    #[serde(rename = "type")]
+    pub kind: FeatureType,
+    /// Where the node is.
+    pub geometry: Point,
+    /// Its class.
+    pub properties: NodeProperties,
+}
+
+/// A feature of the layer: an edge, a zone or a classified node (`properties.layer`).
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum LayerFeature {
+    /// An edge.
+    Edge(EdgeFeature),
+    /// A zone.
+    Zone(ZoneFeature),
+    /// A node.
+    Node(NodeFeature),
+}
+
+/// The parameters in force and what the layer cost.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct LayerMeta {
+    /// Profile.
+    pub profile: String,
+    /// The box, `[min_lon, min_lat, max_lon, max_lat]`.
+    #[serde(rename = "box")]
+    pub bbox: [f64; 4],
+    /// The sub-network's size.
+    pub subnetwork: Size,
+    /// Betweenness time, milliseconds (of the computation, when cached).
+    pub bc_ms: f64,
+    /// Whether the betweenness came from the cache.
+    pub bc_cached: bool,
+    /// The hyperparameters in force (see `/route`'s `meta.params`).
+    #[schema(value_type = Object)]
+    pub params: HazardParams,
+    /// Where the zones came from (see `/route`'s `meta.zones`).
+    #[schema(value_type = Object)]
+    pub zones: ZoneSource,
+    /// Data attribution.
+    pub attribution: String,
+}
+
+/// `GET /hazard-layer`: every edge of the box with its scores, the zones and the classified
+/// nodes.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct LayerCollection {
+    /// `FeatureCollection`.
+    #[serde(rename = "type")]
+    pub kind: FeatureCollectionType,
+    /// Edges, then zones, then nodes.
+    pub features: Vec<LayerFeature>,
+    /// Parameters in force, sizes and timings.
+    pub meta: LayerMeta,
+}
+
 /// Computes the layer (CPU-bound); stops soon after `cancel` is cancelled.
 pub fn layer(
     state: &AppState,
     req: &LayerRequest,
     cancel: &Cancel,
-) -> Result<(Arc<SubnetBc>, Value)> {
+) -> Result<(Arc<SubnetBc>, LayerCollection)> {
     let graph = profile_graph(state, &req.profile)?;
     let square = SquareBox::from_bbox(req.bbox);
     let (sub, cached) = state
@@ -92,48 +350,51 @@ pub fn layer(
     for (i, &e) in sub.net.edges.iter().enumerate() {
         let edge = graph.edge(e);
         let (u, v) = graph.endpoints(e);
-        features.push(json!({
-            "type": "Feature",
-            "geometry": {"type": "LineString", "coordinates": edge.geometry.iter().map(|p| [p.lon, p.lat]).collect::<Vec<_>>()},
-            "properties": {
-                "layer": "edge",
-                "u": graph.node(u).osm_id.0,
-                "v": graph.node(v).osm_id.0,
-                "key": edge.key,
-                "way_id": edge.way_id().0,
-                "highway": edge.highway(),
-                "name": edge.way.name,
-                "lane": edge.way.has_lane,
-                "length_m": (edge.length_m * 10.0).round() / 10.0,
-                "haz": scores.haz[i],
-                "pa": scores.pa[i],
-                "ic": scores.ic[i],
-                "bc_raw": sub.bc_raw[i],
-                "bc": scores.bc[i],
-                "score": scores.score(i),
+        features.push(LayerFeature::Edge(EdgeFeature {
+            kind: FeatureType::Feature,
+            geometry: LineString::new(edge.geometry.iter().map(|p| [p.lon, p.lat]).collect()),
+            properties: EdgeProperties {
+                layer: EdgeLayer::Edge,
+                u: graph.node(u).osm_id.0,
+                v: graph.node(v).osm_id.0,
+                key: edge.key,
+                way_id: edge.way_id().0,
+                highway: edge.highway().to_string(),
+                name: edge.way.name.clone(),
+                lane: edge.way.has_lane,
+                length_m: (edge.length_m * 10.0).round() / 10.0,
+                haz: scores.haz[i],
+                pa: scores.pa[i],
+                ic: scores.ic[i],
+                bc_raw: sub.bc_raw[i],
+                bc: scores.bc[i],
+                score: scores.score(i),
             },
         }));
     }
     features.extend(zone_features(zones, &req.params, &req.bbox));
     features.extend(node_features(&graph, &sub, zones, &req.params));
-    let body = json!({
-        "type": "FeatureCollection",
-        "features": features,
-        "meta": {
-            "profile": req.profile,
-            "box": req.bbox.to_array(),
-            "subnetwork": {"nodes": sub.net.node_count(), "edges": sub.net.edge_count()},
-            "bc_ms": sub.compute_ms,
-            "bc_cached": cached,
-            "params": req.params,
-            "zones": zones.source,
-            "attribution": ATTRIBUTION,
+    let body = LayerCollection {
+        kind: FeatureCollectionType::FeatureCollection,
+        features,
+        meta: LayerMeta {
+            profile: req.profile.clone(),
+            bbox: req.bbox.to_array(),
+            subnetwork: Size {
+                nodes: sub.net.node_count(),
+                edges: sub.net.edge_count(),
+            },
+            bc_ms: sub.compute_ms,
+            bc_cached: cached,
+            params: req.params.clone(),
+            zones: zones.source.clone(),
+            attribution: ATTRIBUTION.to_string(),
         },
-    });
+    };
     Ok((sub, body))
 }
 
-fn zone_features(zones: &Zones, params: &HazardParams, bbox: &BBox) -> Vec<Value> {
+fn zone_features(zones: &Zones, params: &HazardParams, bbox: &BBox) -> Vec<LayerFeature> {
     // Zones whose outer band could reach into the box.
     let margin = 3.0 * params.band_m.max(params.pa_radius_m) / 111_000.0;
     let grown = BBox {
@@ -148,19 +409,32 @@ fn zone_features(zones: &Zones, params: &HazardParams, bbox: &BBox) -> Vec<Value
         .filter(|z| grown.contains(z.anchor()))
         .map(|z| {
             let geometry = match &z.shape {
-                ZoneShape::Point(p) => json!({"type": "Point", "coordinates": [p.lon, p.lat]}),
-                ZoneShape::Polygon(rings) => json!({"type": "Polygon", "coordinates":
-                    rings.iter().map(|r| r.iter().map(|p| [p.lon, p.lat]).collect::<Vec<_>>()).collect::<Vec<_>>()}),
+                ZoneShape::Point(p) => ZoneGeometry::Point(Point {
+                    kind: PointType::Point,
+                    coordinates: [p.lon, p.lat],
+                }),
+                ZoneShape::Polygon(rings) => ZoneGeometry::Polygon(Polygon {
+                    kind: PolygonType::Polygon,
+                    coordinates: rings
+                        .iter()
+                        .map(|r| r.iter().map(|p| [p.lon, p.lat]).collect())
+                        .collect(),
+                }),
             };
             let bands_m: Vec<f64> = match z.kind {
                 ZoneKind::SharedSpace => (1..=3).map(|k| k as f64 * params.band_m).collect(),
                 ZoneKind::Intersection => vec![params.pa_radius_m],
                 ZoneKind::ChargingStation => vec![],
             };
-            json!({
-                "type": "Feature",
-                "geometry": geometry,
-                "properties": {"layer": "zone", "kind": z.kind, "name": z.name, "bands_m": bands_m},
+            LayerFeature::Zone(ZoneFeature {
+                kind: FeatureType::Feature,
+                geometry,
+                properties: ZoneProperties {
+                    layer: ZoneLayer::Zone,
+                    kind: z.kind,
+                    name: z.name.clone(),
+                    bands_m,
+                },
             })
         })
         .collect()
@@ -171,7 +445,7 @@ fn node_features(
     sub: &SubnetBc,
     zones: &Zones,
     params: &HazardParams,
-) -> Vec<Value> {
+) -> Vec<LayerFeature> {
     // The distances measured at load when they are for these zones; else measured here.
     let distances: Box<dyn Fn(NodeIx) -> ZoneDistances + '_> = match sub.zone_field_for(zones) {
         Some(field) => Box::new(|n| field.node(n)),
@@ -187,23 +461,41 @@ fn node_features(
         let d = distances(n);
         let (dz, di) = (d.shared_space_m, d.intersection_m);
         let class = match params.band_of(dz) {
-            Some(0) => "zone_100",
-            Some(1) => "zone_200",
-            Some(2) => "zone_300",
-            _ if di < params.pa_radius_m => "intersection_100",
+            Some(0) => NodeClass::Zone100,
+            Some(1) => NodeClass::Zone200,
+            Some(2) => NodeClass::Zone300,
+            _ if di < params.pa_radius_m => NodeClass::Intersection100,
             _ => continue,
         };
-        out.push(json!({
-            "type": "Feature",
-            "geometry": {"type": "Point", "coordinates": [pos.lon, pos.lat]},
-            "properties": {"layer": "node", "class": class, "osm_id": graph.node(n).osm_id.0,
-                "zone_m": (dz * 10.0).round() / 10.0, "intersection_m": (di * 10.0).round() / 10.0},
+        out.push(LayerFeature::Node(NodeFeature {
+            kind: FeatureType::Feature,
+            geometry: Point {
+                kind: PointType::Point,
+                coordinates: [pos.lon, pos.lat],
+            },
+            properties: NodeProperties {
+                layer: NodeLayer::Node,
+                class,
+                osm_id: graph.node(n).osm_id.0,
+                zone_m: (dz * 10.0).round() / 10.0,
+                intersection_m: (di * 10.0).round() / 10.0,
+            },
         }));
     }
     out
 }
 
 /// `GET /hazard-layer?bbox=MIN_LON,MIN_LAT,MAX_LON,MAX_LAT&profile=type1[&preset=..]`
+#[utoipa::path(get, path = "/hazard-layer", tag = "routing",
+    summary = "Every edge of a box with HAZ, PA, IC, BC and score; zones; classified nodes",
+    params(LayerQuery, HazardQuery),
+    responses(
+        (status = 200, description = "The layer", body = LayerCollection),
+        (status = 304, description = "Unchanged (If-None-Match)"),
+        (status = 400, description = "Malformed, out-of-range or too large box", body = ErrorBody),
+        (status = 422, description = "The box holds no network", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
+    ))]
 pub async fn get_hazard_layer(
     State(state): State<AppState>,
     headers: HeaderMap,

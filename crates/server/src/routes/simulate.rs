@@ -12,7 +12,10 @@
 //! `[limits]` of the configuration (agents, steps, samples, wall time). Every failure has the
 //! JSON shape of [`AppError`]; limits answer 400 with code `TooBig`, as everywhere.
 
-use crate::error::AppError;
+use crate::error::{AppError, ErrorBody};
+use crate::routes::params::{string_enum, text};
+use crate::routes::route::{FeatureCollectionType, FeatureType, LineString};
+use crate::routes::tiles::Binary;
 use crate::state::AppState;
 use axum::body::{Body, Bytes, HttpBody};
 use axum::extract::rejection::QueryRejection;
@@ -20,10 +23,13 @@ use axum::extract::{Query, State};
 use axum::http::{HeaderMap, HeaderValue, header};
 use axum::response::Response;
 use serde::Deserialize;
+use serde::Serialize;
 use shyway_sim::presets::{self, PresetOptions};
 use shyway_sim::{Limits, Model, Scenario, SimError};
 use std::pin::Pin;
 use std::time::Duration;
+use utoipa::openapi::schema::ObjectBuilder;
+use utoipa::{IntoParams, ToSchema};
 
 /// Default picture size, pixels.
 pub const DEFAULT_PNG_SIZE: (u32, u32) = (900, 600);
@@ -78,49 +84,229 @@ pub enum Format {
     Png(u32, u32),
 }
 
-/// Query of `GET /simulate`.
-#[derive(Debug, Default, Deserialize)]
+/// Query of `GET /simulate` and `GET /simulate.png`.
+#[derive(Debug, Default, Deserialize, IntoParams)]
 #[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
 pub struct PresetQuery {
     /// Preset name, one of [`presets::NAMES`].
+    #[param(required = true, schema_with = preset_names)]
     pub preset: Option<String>,
     /// PMD kind: `type1` or `type2` (default `type2`).
+    #[param(schema_with = pmd_types)]
     pub pmd_type: Option<String>,
     /// `paper` (default) or `pysocialforce`.
+    #[param(schema_with = models)]
     pub model: Option<String>,
     /// Placement seed (default 1).
+    #[param(maximum = 9007199254740991_u64)]
     pub seed: Option<u64>,
-    /// `LAT,LON` of the local origin.
+    /// `LAT,LON` of the local origin (latitude within ±89).
+    #[param(schema_with = anchor_schema)]
     pub anchor: Option<String>,
     /// Add `local_xy` to each trajectory.
     pub include_local: Option<bool>,
-    /// Pedestrians in the scene (default: the preset's).
+    /// Pedestrians in the scene (default: the preset's; at most the published maximum,
+    /// which follows from `limits.max_samples` and `limits.max_agents`).
+    #[param(value_type = Option<u32>)]
     pub pedestrians: Option<usize>,
-    /// PMDs in `gate` and the streets (default: the preset's).
+    /// PMDs in `gate` and the streets (default: the preset's; the same maximum).
+    #[param(value_type = Option<u32>)]
     pub pmds: Option<usize>,
-    /// `geojson` (default) or `png`.
+    /// `geojson` (default; also `json`) or `png` (`/simulate.png`: `png` only).
+    #[param(schema_with = formats)]
     pub format: Option<String>,
-    /// PNG width, pixels.
+    /// PNG width, pixels, 100-4000 (default 900; applies to `format=png` only).
+    #[param(minimum = 100, maximum = 4000)]
     pub width: Option<u32>,
-    /// PNG height, pixels.
+    /// PNG height, pixels, 100-4000 (default 600; applies to `format=png` only).
+    #[param(minimum = 100, maximum = 4000)]
     pub height: Option<u32>,
 }
 
 /// Query of `POST /simulate`: only the output format; the scenario is the body.
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, IntoParams)]
 #[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
 pub struct PostQuery {
-    /// `geojson` (default) or `png`.
+    /// `geojson` (default; also `json`) or `png`.
+    #[param(schema_with = formats)]
     pub format: Option<String>,
-    /// PNG width, pixels.
+    /// PNG width, pixels, 100-4000 (default 900; applies to `format=png` only).
+    #[param(minimum = 100, maximum = 4000)]
     pub width: Option<u32>,
-    /// PNG height, pixels.
+    /// PNG height, pixels, 100-4000 (default 600; applies to `format=png` only).
+    #[param(minimum = 100, maximum = 4000)]
     pub height: Option<u32>,
+}
+
+fn preset_names() -> ObjectBuilder {
+    string_enum(presets::NAMES).examples([serde_json::Value::from("five_with_group")])
+}
+
+fn pmd_types() -> ObjectBuilder {
+    string_enum(PMD_TYPES)
+}
+
+fn models() -> ObjectBuilder {
+    string_enum(&["paper", "pysocialforce"])
+}
+
+fn formats() -> ObjectBuilder {
+    string_enum(&["geojson", "json", "png"])
+}
+
+fn anchor_schema() -> ObjectBuilder {
+    text(
+        r"^-?0*(89(\.0+)?|([1-7]?[0-9]|8[0-8])(\.[0-9]+)?),-?0*(180(\.0+)?|(1[0-7][0-9]|[1-9]?[0-9])(\.[0-9]+)?)$",
+    )
+}
+
+/// The longest preset: 300 s at the paper model's 0.1 s step.
+const LONGEST_PRESET_STEPS: u64 = 3000;
+
+/// The most pedestrians, and the most PMDs, a preset request may add: what keeps the
+/// largest preset within `max_agents` and `max_samples` (a few agents of the preset's own
+/// left over). The document publishes it as the parameters' maximum.
+pub fn crowd_cap(limits: &Limits) -> usize {
+    let by_samples = limits.max_samples / (LONGEST_PRESET_STEPS + 1);
+    (by_samples.min(limits.max_agents as u64) as usize / 2).saturating_sub(8)
 }
 
 fn query<T>(q: std::result::Result<Query<T>, QueryRejection>) -> Result<T, AppError> {
     q.map(|Query(t)| t)
         .map_err(|e| AppError::InvalidQuery(e.body_text()))
+}
+
+/// `"trajectory"`.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum TrajectoryFeature {
+    /// The only value.
+    Trajectory,
+}
+
+/// `"obstacle"`.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ObstacleFeature {
+    /// The only value.
+    Obstacle,
+}
+
+/// `"section"`.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SectionFeature {
+    /// The only value.
+    Section,
+}
+
+/// An agent's trajectory.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectoryProperties {
+    /// `trajectory`.
+    pub feature: TrajectoryFeature,
+    /// The agent's index in the scenario.
+    pub agent: usize,
+    /// Its kind (`pedestrian`, `type1`, `type2` or a scenario's own).
+    pub kind: String,
+    /// Whether the kind is a PMD.
+    pub is_pmd: bool,
+    /// Its group.
+    pub group: Option<u32>,
+    /// Time of each position, s.
+    pub times: Vec<f64>,
+    /// When it reached its goal, s.
+    pub arrival_s: Option<f64>,
+    /// Positions in local metres (with `include_local`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub local_xy: Option<Vec<[f64; 2]>>,
+}
+
+/// An obstacle (wall segment).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleProperties {
+    /// `obstacle`.
+    pub feature: ObstacleFeature,
+    /// Its index in the scenario.
+    pub obstacle: usize,
+    /// `[x1, y1, x2, y2]`, local metres.
+    pub local: [f64; 4],
+}
+
+/// The marked section (gate or street cross-section).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SectionProperties {
+    /// `section`.
+    pub feature: SectionFeature,
+    /// `[x1, y1, x2, y2]`, local metres.
+    pub local: [f64; 4],
+    /// Half-depth of the density rectangle, m.
+    pub depth_m: f64,
+}
+
+/// What a feature of a simulation is.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(untagged)]
+pub enum SimProperties {
+    /// A trajectory.
+    Trajectory(TrajectoryProperties),
+    /// An obstacle.
+    Obstacle(ObstacleProperties),
+    /// The section.
+    Section(SectionProperties),
+}
+
+/// A feature of a simulation: a LineString with its properties.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SimFeature {
+    /// `Feature`.
+    #[serde(rename = "type")]
+    pub kind: FeatureType,
+    /// `[lon, lat]` with an anchor, else local `[x, y]` metres.
+    pub geometry: LineString,
+    /// What it is.
+    pub properties: SimProperties,
+}
+
+/// The run's settings and metrics.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SimMeta {
+    /// `paper` or `pysocialforce`.
+    #[schema(schema_with = models)]
+    pub model: String,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// What the coordinates are: `{"coordinates": "lon_lat_wgs84", "anchor_lat_lon",
+    /// "projection"}` or `{"coordinates": "local_metres", "note"}`.
+    #[schema(value_type = Object)]
+    pub crs: serde_json::Value,
+    /// Neighbour search: `{"mode": "exact"}` or `{"mode": "grid", "cutoff_m"}`.
+    #[schema(value_type = Object)]
+    pub neighbours: serde_json::Value,
+    /// `shyway_sim::Metrics`: arrivals, end times, time below the shy distance, stopped
+    /// time, closest approaches, section flow and density, spacing and per-agent metrics.
+    #[schema(value_type = Object)]
+    pub metrics: serde_json::Value,
+}
+
+/// `/simulate`: trajectories, obstacles and the section as GeoJSON, with metrics.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SimCollection {
+    /// `FeatureCollection`.
+    #[serde(rename = "type")]
+    pub kind: FeatureCollectionType,
+    /// One trajectory per agent, then the obstacles and the section.
+    pub features: Vec<SimFeature>,
+    /// Settings and metrics.
+    pub meta: SimMeta,
 }
 
 fn format_of(
@@ -144,12 +330,17 @@ fn format_of(
             )));
         }
     };
-    if !png {
-        if width.is_some() || height.is_some() {
-            return Err(AppError::InvalidQuery(
-                "width and height apply to format=png only".into(),
-            ));
+    // Checked whatever the format, used for PNG only.
+    for (name, v) in [("width", width), ("height", height)] {
+        if let Some(v) = v
+            && !(100..=MAX_PNG_SIDE).contains(&v)
+        {
+            return Err(AppError::InvalidValue(format!(
+                "{name} must be in [100, {MAX_PNG_SIDE}] pixels, got {v}"
+            )));
         }
+    }
+    if !png {
         return Ok(Format::GeoJson);
     }
     let (w, h) = (
@@ -241,6 +432,16 @@ impl PresetRequest {
         let model = q.model.as_deref().map_or(Ok(Model::Paper), parse_model)?;
         let anchor = q.anchor.as_deref().map(parse_anchor).transpose()?;
         // Bound the crowd before placing it (placement is quadratic in the crowd).
+        let cap = crowd_cap(limits);
+        for (name, n) in [("pedestrians", q.pedestrians), ("pmds", q.pmds)] {
+            if let Some(n) = n
+                && n > cap
+            {
+                return Err(AppError::TooBig(format!(
+                    "{name} = {n}: at most {cap} (limits.max_samples and limits.max_agents)"
+                )));
+            }
+        }
         let extra = q
             .pedestrians
             .unwrap_or(0)
@@ -284,10 +485,15 @@ pub fn run_blocking(
     let out = shyway_sim::run_until(s, limits, cancel).map_err(sim_error)?;
     crate::metrics::sim_steps(out.steps);
     let (bytes, content_type) = match format {
-        Format::GeoJson => (
-            serde_json::to_vec(&out.to_geojson()).map_err(|e| AppError::Internal(e.to_string()))?,
-            "application/geo+json",
-        ),
+        Format::GeoJson => {
+            // Through the documented type: an answer that does not fit it is a bug.
+            let typed: SimCollection = serde_json::from_value(out.to_geojson())
+                .map_err(|e| AppError::Internal(format!("simulation GeoJSON: {e}")))?;
+            (
+                serde_json::to_vec(&typed).map_err(|e| AppError::Internal(e.to_string()))?,
+                "application/geo+json",
+            )
+        }
         Format::Png(w, h) => (
             shyway_sim::render::trajectories_png(&out, w, h),
             "image/png",
@@ -322,6 +528,18 @@ async fn preset_response(
 }
 
 /// `GET /simulate?preset=...`.
+#[utoipa::path(get, path = "/simulate", tag = "simulation",
+    summary = "Run a preset scenario: trajectories (GeoJSON) and metrics, or a PNG",
+    params(PresetQuery),
+    responses(
+        (status = 200, description = "Trajectories and metrics", content(
+            (SimCollection = "application/geo+json"),
+            (Binary = "image/png"),
+        )),
+        (status = 304, description = "Unchanged (If-None-Match)"),
+        (status = 400, description = "Unknown preset, out-of-range value or over the limits", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
+    ))]
 pub async fn get_simulate(
     State(state): State<AppState>,
     q: std::result::Result<Query<PresetQuery>, QueryRejection>,
@@ -330,6 +548,15 @@ pub async fn get_simulate(
 }
 
 /// `GET /simulate.png?preset=...`.
+#[utoipa::path(get, path = "/simulate.png", tag = "simulation",
+    summary = "A preset scenario's trajectories as a PNG",
+    params(PresetQuery),
+    responses(
+        (status = 200, description = "The figure", content_type = "image/png", body = Binary),
+        (status = 304, description = "Unchanged (If-None-Match)"),
+        (status = 400, description = "Unknown preset, out-of-range value or over the limits", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
+    ))]
 pub async fn get_simulate_png(
     State(state): State<AppState>,
     q: std::result::Result<Query<PresetQuery>, QueryRejection>,
@@ -392,18 +619,34 @@ async fn read_body(headers: &HeaderMap, body: Body, max: usize) -> Result<Bytes,
 /// Decodes a scenario; syntax errors are `InvalidQuery`, well-formed JSON with wrong content
 /// (unknown fields, wrong types, unknown model) is `InvalidValue`.
 pub fn parse_scenario(bytes: &[u8]) -> Result<Scenario, AppError> {
-    serde_json::from_slice(bytes).map_err(|e| {
-        use serde_json::error::Category;
-        match e.classify() {
-            Category::Data => AppError::InvalidValue(format!("invalid scenario: {e}")),
-            Category::Syntax | Category::Eof | Category::Io => {
-                AppError::InvalidQuery(format!("the body is not valid JSON: {e}"))
+    serde_json::from_slice::<ScenarioBody>(bytes)
+        .map(|b| b.0)
+        .map_err(|e| {
+            use serde_json::error::Category;
+            match e.classify() {
+                Category::Data => AppError::InvalidValue(format!("invalid scenario: {e}")),
+                Category::Syntax | Category::Eof | Category::Io => {
+                    AppError::InvalidQuery(format!("the body is not valid JSON: {e}"))
+                }
             }
-        }
-    })
+        })
 }
 
 /// `POST /simulate` with a scenario body.
+#[utoipa::path(post, path = "/simulate", tag = "simulation",
+    summary = "Run a scenario given as JSON",
+    params(PostQuery),
+    request_body(content = ScenarioBody, content_type = "application/json"),
+    responses(
+        (status = 200, description = "Trajectories and metrics", content(
+            (SimCollection = "application/geo+json"),
+            (Binary = "image/png"),
+        )),
+        (status = 400, description = "Malformed, invalid or too large scenario", body = ErrorBody),
+        (status = 413, description = "Body over the limit", body = ErrorBody),
+        (status = 415, description = "Not application/json", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
+    ))]
 pub async fn post_simulate(
     State(state): State<AppState>,
     q: std::result::Result<Query<PostQuery>, QueryRejection>,
@@ -426,3 +669,59 @@ pub async fn post_simulate(
     })
     .await
 }
+
+/// The body of `POST /simulate`: a [`Scenario`], exactly as `shyway-sim` reads it.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(transparent)]
+pub struct ScenarioBody(pub Scenario);
+
+impl utoipa::PartialSchema for ScenarioBody {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        let xy = serde_json::json!({"type": "array", "items": {"type": "number", "minimum": -1.0e6, "maximum": 1.0e6}, "minItems": 2, "maxItems": 2});
+        let line = serde_json::json!({"type": "array", "items": {"type": "number", "minimum": -1.0e6, "maximum": 1.0e6}, "minItems": 4, "maxItems": 4});
+        let doc = serde_json::json!({
+            "type": "object",
+            "description": "A scenario (`shyway_sim::Scenario`): agents in local metres, walls, model, step and duration. Unknown fields are rejected; `steps` and `max_time_s` exclude each other; agents x (steps + 1) is bounded by `limits.max_samples`.",
+            "additionalProperties": false,
+            "required": ["agents"],
+            "properties": {
+                "agents": {"type": "array", "minItems": 1, "items": {
+                    "type": "object", "additionalProperties": false, "required": ["position", "goal"],
+                    "properties": {
+                        "position": xy, "goal": xy,
+                        "velocity": {"type": "array", "items": {"type": "number", "minimum": -100.0, "maximum": 100.0}, "minItems": 2, "maxItems": 2},
+                        "kind": {"type": "string", "enum": ["pedestrian", "type1", "type2"], "description": "Or a name from `types`."},
+                        "group": {"type": ["integer", "null"], "minimum": 0, "maximum": 4294967295_u64},
+                        "tau": {"type": ["number", "null"], "minimum": 0.01, "maximum": 100.0},
+                        "desired_speed": {"type": ["number", "null"], "minimum": 0.0, "maximum": 50.0},
+                        "waypoints": {"type": "array", "items": xy, "maxItems": 1000}
+                    }
+                }},
+                "obstacles": {"type": "array", "items": line},
+                "obstacle_order": {"type": "string", "enum": ["x1y1x2y2", "x1x2y1y2"]},
+                "model": {"type": "string", "enum": ["paper", "pysocialforce"]},
+                "dt": {"type": ["number", "null"], "exclusiveMinimum": 0.0, "maximum": 10.0},
+                "steps": {"type": ["integer", "null"], "minimum": 1},
+                "max_time_s": {"type": ["number", "null"], "exclusiveMinimum": 0.0},
+                "seed": {"type": "integer", "minimum": 0, "maximum": 18446744073709551615_u64},
+                "anchor": {"type": ["array", "null"], "items": {"type": "number"}, "prefixItems": [{"type": "number", "minimum": -89.0, "maximum": 89.0}, {"type": "number", "minimum": -180.0, "maximum": 180.0}], "minItems": 2, "maxItems": 2},
+                "include_local": {"type": "boolean"},
+                "section": {"type": ["object", "null"], "additionalProperties": false, "required": ["line"], "properties": {"line": line, "depth_m": {"type": "number", "minimum": 0.0, "maximum": 1.0e4}}},
+                "shy_distance_m": {"type": ["number", "null"], "minimum": 0.0, "maximum": 100.0},
+                "types": {"type": "object", "maxProperties": 0, "description": "Extra or overriding agent kinds (`shyway_sim::AgentType`: desired_speed, radius, max_speed_factor, factors, is_pmd); not described further here."},
+                "neighbours": {"type": "object", "additionalProperties": false, "properties": {"mode": {"type": "string", "enum": ["auto", "grid", "exact"]}, "cutoff_m": {"type": "number", "minimum": 0.5, "maximum": 1000.0}}},
+                "leave_on_arrival": {"type": ["boolean", "null"]},
+                "arrival_radius_m": {"type": ["number", "null"], "minimum": 0.0, "maximum": 1000.0},
+                "stop_speed_mps": {"type": ["number", "null"], "minimum": 0.0, "maximum": 100.0},
+                "stop_when_arrived": {"type": ["boolean", "null"]},
+                "noise": {"type": "number", "minimum": 0.0, "maximum": 100.0}
+            },
+            "example": {"agents": [{"position": [0, 0], "velocity": [1, 0], "goal": [10, 0], "kind": "type1"}], "obstacles": [[5, 1, 5, 3]], "max_time_s": 30}
+        });
+        utoipa::openapi::RefOr::T(
+            serde_json::from_value(doc).expect("the scenario schema is a schema"),
+        )
+    }
+}
+
+impl ToSchema for ScenarioBody {}

@@ -5,6 +5,7 @@
 //! `/favicon.ico` (a redirect to `static/favicon.svg`).
 
 use crate::embedded::ATTRIBUTION;
+use crate::error::ErrorBody;
 use crate::error::{AppError, Result};
 use crate::routes::params::Params;
 use crate::routes::route::profile_graph;
@@ -15,7 +16,7 @@ use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::{Json, Router};
-use serde_json::{Value, json};
+use serde::{Deserialize, Serialize};
 use shyway_core::HazardParams;
 use shyway_render::{
     BaseLayer, HazardLayer, TileCache, TileId, empty_tile_png, etag, render_base_png,
@@ -26,6 +27,7 @@ use std::convert::Infallible;
 use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 use tower_http::services::{ServeDir, ServeFile};
+use utoipa::{IntoParams, ToSchema};
 
 /// Rendered tiles kept in memory (about 10-40 KiB each).
 pub const TILE_CACHE_ENTRIES: usize = 4096;
@@ -41,6 +43,69 @@ enum Layer {
 }
 
 type Key = (Layer, String, u8, u32, u32);
+
+/// Binary content (PNG images, files).
+#[derive(Debug)]
+pub struct Binary;
+
+impl utoipa::PartialSchema for Binary {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        use utoipa::openapi::schema::{KnownFormat, ObjectBuilder, SchemaFormat, Type};
+        ObjectBuilder::new()
+            .schema_type(Type::String)
+            .format(Some(SchemaFormat::KnownFormat(KnownFormat::Binary)))
+            .into()
+    }
+}
+
+impl ToSchema for Binary {}
+
+/// Tile address (Web Mercator, XYZ).
+#[derive(Debug, Deserialize, IntoParams)]
+#[into_params(parameter_in = Path)]
+pub struct TilePath {
+    /// Zoom level, 0 to 20.
+    #[param(value_type = u32, minimum = 0, maximum = 20)]
+    pub z: String,
+    /// Column, below `2^z` (a column outside the world at this zoom is 404).
+    #[param(value_type = u32, maximum = 1048575)]
+    pub x: String,
+    /// Row followed by `.png`, e.g. `11720.png` (a row outside the world is 404).
+    #[param(pattern = r"^[0-9]{1,7}\.png$", example = "11720.png")]
+    pub y: String,
+}
+
+/// The `profile` of a tile or TileJSON request.
+#[derive(Debug, Default, Deserialize, IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct ProfileQuery {
+    /// A configured profile (built in: `type1`, the default, and `type2`).
+    #[serde(default)]
+    pub profile: Option<String>,
+}
+
+/// TileJSON 3.0.0 of the street tiles, with the hazard overlay.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct TileJson {
+    /// `3.0.0`.
+    pub tilejson: String,
+    /// Name.
+    pub name: String,
+    /// The street tile URL template.
+    pub tiles: Vec<String>,
+    /// Overlay URL templates: `hazard`.
+    pub overlays: BTreeMap<String, Vec<String>>,
+    /// Lowest zoom.
+    pub minzoom: u8,
+    /// Highest zoom.
+    pub maxzoom: u8,
+    /// `[min_lon, min_lat, max_lon, max_lat]` of the data.
+    pub bounds: [f64; 4],
+    /// `[lon, lat, zoom]` where the data is densest (the median node).
+    pub center: [f64; 3],
+    /// Data attribution.
+    pub attribution: String,
+}
 
 /// A finished PNG and its ETag.
 #[derive(Debug, Clone)]
@@ -166,12 +231,17 @@ pub fn router(state: &AppState) -> Router<AppState> {
         .route_service("/", ServeFile::new(dir.join("index.html")))
         .route_service("/index.html", ServeFile::new(dir.join("index.html")))
         // Browsers ask for /favicon.ico when a page (or a JSON answer) names no icon.
-        .route(
-            "/favicon.ico",
-            get(|| async { axum::response::Redirect::permanent("static/favicon.svg") }),
-        )
+        .route("/favicon.ico", get(favicon))
         .nest_service("/static", files)
         .with_state(rs)
+}
+
+/// `GET /favicon.ico`.
+#[utoipa::path(get, path = "/favicon.ico", tag = "maps",
+    summary = "The page's icon: a permanent redirect to /static/favicon.svg",
+    responses((status = 308, description = "Redirect to static/favicon.svg")))]
+pub async fn favicon() -> axum::response::Redirect {
+    axum::response::Redirect::permanent("static/favicon.svg")
 }
 
 /// Where the page's files are: `SHYWAY_STATIC_DIR`, else `./static` when it has an
@@ -198,8 +268,11 @@ fn parse_tile(z: &str, x: &str, y: &str) -> Result<TileId> {
     })?;
     let z = num("z", z)?;
     let (x, y) = (num("x", x)?, num("y", y)?);
-    TileId::new(z.min(u32::MAX as u64) as u32, x, y)
-        .map_err(|e| AppError::InvalidValue(e.to_string()))
+    // A tile outside the world at its zoom does not exist; a zoom beyond the range is wrong.
+    TileId::new(z.min(u32::MAX as u64) as u32, x, y).map_err(|e| match e {
+        shyway_render::TileError::OutOfRange { .. } => AppError::NotFound(e.to_string()),
+        _ => AppError::InvalidValue(e.to_string()),
+    })
 }
 
 async fn tile(
@@ -211,7 +284,10 @@ async fn tile(
 ) -> Result<Response> {
     let id = parse_tile(&z, &x, &y)?;
     let mut p = Params::from_query(query.as_deref())?;
-    let name = p.string("profile")?.unwrap_or_else(|| "type1".into());
+    let name = p
+        .typed::<ProfileQuery>()?
+        .profile
+        .unwrap_or_else(|| "type1".into());
     profile_graph(&rs.app, &name)?;
     // The overlay does not depend on the profile.
     let profile = if layer == Layer::Base {
@@ -279,9 +355,24 @@ pub fn png_response(png: &Png, headers: &HeaderMap) -> Response {
 
 /// `GET /tiles.json?profile=type1`: TileJSON 3.0.0 of both layers, with the data's bounds
 /// and a centre where the data is densest (the median node position).
-async fn tilejson(State(rs): State<RenderState>, RawQuery(q): RawQuery) -> Result<Json<Value>> {
+#[utoipa::path(get, path = "/tiles.json", tag = "maps",
+    summary = "TileJSON 3.0.0 of the street and hazard tiles, with bounds and a centre",
+    params(ProfileQuery),
+    responses(
+        (status = 200, description = "TileJSON", body = TileJson),
+        (status = 304, description = "Unchanged (If-None-Match)"),
+        (status = 400, description = "Unknown profile", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
+    ))]
+pub async fn tilejson(
+    State(rs): State<RenderState>,
+    RawQuery(q): RawQuery,
+) -> Result<Json<TileJson>> {
     let mut p = Params::from_query(q.as_deref())?;
-    let profile = p.string("profile")?.unwrap_or_else(|| "type1".into());
+    let profile = p
+        .typed::<ProfileQuery>()?
+        .profile
+        .unwrap_or_else(|| "type1".into());
     p.finish()?;
     let graph = profile_graph(&rs.app, &profile)?;
     let median = |mut v: Vec<f64>| {
@@ -291,21 +382,34 @@ async fn tilejson(State(rs): State<RenderState>, RawQuery(q): RawQuery) -> Resul
     let lon = median(graph.nodes().map(|(_, n)| n.pos.lon).collect());
     let lat = median(graph.nodes().map(|(_, n)| n.pos.lat).collect());
     let b = graph.bbox();
-    Ok(Json(json!({
-        "tilejson": "3.0.0",
-        "name": format!("Shyway {} ({profile})", rs.app.city().name),
-        "tiles": [format!("/tiles/{{z}}/{{x}}/{{y}}.png?profile={profile}")],
-        "overlays": {"hazard": ["/tiles/hazard/{z}/{x}/{y}.png"]},
-        "minzoom": 0,
-        "maxzoom": shyway_render::MAX_ZOOM,
-        "bounds": [b.min_lon, b.min_lat, b.max_lon, b.max_lat],
-        "center": [lon, lat, 14],
-        "attribution": ATTRIBUTION,
-    })))
+    Ok(Json(TileJson {
+        tilejson: "3.0.0".into(),
+        name: format!("Shyway {} ({profile})", rs.app.city().name),
+        tiles: vec![format!("/tiles/{{z}}/{{x}}/{{y}}.png?profile={profile}")],
+        overlays: BTreeMap::from([(
+            "hazard".to_string(),
+            vec!["/tiles/hazard/{z}/{x}/{y}.png".to_string()],
+        )]),
+        minzoom: 0,
+        maxzoom: shyway_render::MAX_ZOOM,
+        bounds: [b.min_lon, b.min_lat, b.max_lon, b.max_lat],
+        center: [lon, lat, 14.0],
+        attribution: ATTRIBUTION.into(),
+    }))
 }
 
 /// `GET /tiles/{z}/{x}/{y}.png?profile=type1`
-async fn base_tile(
+#[utoipa::path(get, path = "/tiles/{z}/{x}/{y}", tag = "maps",
+    summary = "Street tile of a profile's graph (256 px PNG)",
+    params(TilePath, ProfileQuery),
+    responses(
+        (status = 200, description = "The tile", content_type = "image/png", body = Binary),
+        (status = 304, description = "Unchanged (If-None-Match)"),
+        (status = 400, description = "Malformed address or unknown profile", body = ErrorBody),
+        (status = 404, description = "No such tile at this zoom", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
+    ))]
+pub async fn base_tile(
     State(rs): State<RenderState>,
     Path(zxy): Path<(String, String, String)>,
     RawQuery(q): RawQuery,
@@ -315,7 +419,17 @@ async fn base_tile(
 }
 
 /// `GET /tiles/hazard/{z}/{x}/{y}.png`
-async fn hazard_tile(
+#[utoipa::path(get, path = "/tiles/hazard/{z}/{x}/{y}", tag = "maps",
+    summary = "Hazard overlay tile (zone bands, intersections), transparent PNG",
+    params(TilePath, ProfileQuery),
+    responses(
+        (status = 200, description = "The tile", content_type = "image/png", body = Binary),
+        (status = 304, description = "Unchanged (If-None-Match)"),
+        (status = 400, description = "Malformed address or unknown profile", body = ErrorBody),
+        (status = 404, description = "No such tile at this zoom", body = ErrorBody),
+        (status = 503, description = "Overloaded, timed out or shutting down; see Retry-After", body = ErrorBody),
+    ))]
+pub async fn hazard_tile(
     State(rs): State<RenderState>,
     Path(zxy): Path<(String, String, String)>,
     RawQuery(q): RawQuery,
@@ -333,8 +447,6 @@ mod tests {
         assert!(parse_tile("14", "8610", "5863.png").is_ok());
         for (z, x, y) in [
             ("21", "0", "0.png"),
-            ("3", "8", "0.png"),
-            ("3", "0", "8.png"),
             ("a", "0", "0.png"),
             ("3", "-1", "0.png"),
             ("3", "0", "0"),
@@ -343,6 +455,10 @@ mod tests {
         ] {
             let e = parse_tile(z, x, y).unwrap_err();
             assert!(matches!(e, AppError::InvalidValue(_)), "{z}/{x}/{y}: {e:?}");
+        }
+        for (z, x, y) in [("3", "8", "0.png"), ("3", "0", "8.png")] {
+            let e = parse_tile(z, x, y).unwrap_err();
+            assert!(matches!(e, AppError::NotFound(_)), "{z}/{x}/{y}: {e:?}");
         }
     }
 }
