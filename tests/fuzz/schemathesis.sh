@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Property-based API fuzzing against the OpenAPI document (schemathesis from PyPI): starts
 # `shyway serve` on 127.0.0.1 (the Delhi sample by default: small, so every generated route
-# is computed quickly), runs schemathesis on GET /openapi.json, and fails on any 5xx
-# (check not_a_server_error) except 503 from load shedding or timeouts, which the document
-# declares. The other checks (schema, status-code and content-type conformance, ...) run
-# too; their findings are reported, and fail the run with STRICT=1.
+# is computed quickly), runs schemathesis on GET /openapi.json with all checks, and fails on
+# any failure: a 5xx, an answer that does not match its documented schema, status or content
+# type, a schema-valid request the service rejects (400) or a schema-invalid one it accepts.
+# tests/fuzz/schemathesis.toml: 422 (a point off the network, no route) counts as an answer to a
+# schema-valid request, and the few cross-field rules JSON Schema cannot state are listed there.
 #   bash tests/fuzz/schemathesis.sh   # MAX_EXAMPLES=100 CONFIG=config/delhi.toml BIN=target/debug/shyway
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -27,7 +28,8 @@ mkdir -p "$OUT_DIR"
 OUT_DIR=$(cd "$OUT_DIR" && pwd)
 VENV=$(cd "$VENV" && pwd)
 # schemathesis keeps a cache (.schemathesis/) in its working directory: run it in $work.
-st() { (cd "$work" && "$VENV/bin/schemathesis" "$@"); }
+CONFIG_FILE=$PWD/tests/fuzz/schemathesis.toml
+st() { (cd "$work" && "$VENV/bin/schemathesis" --config-file "$CONFIG_FILE" "$@"); }
 pid=
 cleanup() {
   if [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null; then kill -TERM "$pid"; wait "$pid" 2>/dev/null || true; fi
@@ -43,26 +45,19 @@ common=(--max-examples "$MAX_EXAMPLES" --workers 2 --request-timeout 60
         --exclude-path-regex '^/(static/.*|index\.html)?$'
         --suppress-health-check too_slow,filter_too_much
         # The coverage phase of schemathesis 4.32 crashes on this document (KeyError inside
-        # schemathesis); examples, fuzzing and stateful phases run.
-        --phases examples,fuzzing,stateful
+        # schemathesis). The stateful phase finds no links between operations (the API has no
+        # resources) and its dependency analysis reads the TileJSON's URL templates as links
+        # that request `/tiles/{z}/...` literally: examples and fuzzing run.
+        --phases examples,fuzzing
         --no-color)
 t0=$(date +%s)
 status=0
 st run "$base/openapi.json" "${common[@]}" \
-  --checks not_a_server_error --report junit --report-dir "$OUT_DIR" \
-  >"$OUT_DIR/gate.txt" 2>&1 || status=$?
-sed -n '/= SUMMARY =/,$p' "$OUT_DIR/gate.txt"
-echo "schemathesis (not_a_server_error): exit $status in $(( $(date +%s) - t0 )) s"
+  --checks all --report junit --report-dir "$OUT_DIR" \
+  >"$OUT_DIR/all.txt" 2>&1 || status=$?
+sed -n '/= SUMMARY =/,$p' "$OUT_DIR/all.txt"
+echo "schemathesis (all checks): exit $status in $(( $(date +%s) - t0 )) s; details in $OUT_DIR/all.txt"
 # A 5xx in the server's own log counts too (schemathesis may not have asked twice).
 grep -E "panicked" "$work/stderr" && status=1
 cp "$work/stderr" "$OUT_DIR/server.log"
-if [ "${STRICT:-0}" = 1 ] || [ "${ALL_CHECKS:-1}" = 1 ]; then
-  t0=$(date +%s)
-  strict=0
-  st run "$base/openapi.json" "${common[@]}" --checks all \
-    >"$OUT_DIR/all.txt" 2>&1 || strict=$?
-  echo "== all checks, informational (exit $strict in $(( $(date +%s) - t0 )) s; details in $OUT_DIR/all.txt):"
-  sed -n '/= SUMMARY =/,$p' "$OUT_DIR/all.txt"
-  [ "${STRICT:-0}" = 1 ] && [ "$strict" != 0 ] && status=1
-fi
-if [ "$status" = 0 ]; then echo "fuzz: ok, no server errors"; else echo "fuzz: FAILED"; exit 1; fi
+if [ "$status" = 0 ]; then echo "fuzz: ok, all checks pass"; else echo "fuzz: FAILED"; exit 1; fi
