@@ -97,7 +97,9 @@ pub struct ShadeQuery {
 }
 
 fn shade_schema() -> ObjectBuilder {
-    string_enum(&["bc", "score", "none"])
+    string_enum(&["bc", "score", "none"]).description(Some(
+        "What the edges are shaded by: `bc` (default), `score` or `none`.",
+    ))
 }
 
 /// What edges of a hazard map are shaded by.

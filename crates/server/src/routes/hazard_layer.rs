@@ -51,7 +51,10 @@ pub struct LayerQuery {
 fn bbox_schema() -> ObjectBuilder {
     let lon = r"-?0*(180(\.0+)?|(1[0-7][0-9]|[1-9]?[0-9])(\.[0-9]+)?)";
     let lat = r"-?0*(90(\.0+)?|[1-8]?[0-9](\.[0-9]+)?)";
-    text(&format!("^{lon},{lat},{lon},{lat}$"))
+    text(&format!("^{lon},{lat},{lon},{lat}$")).description(Some(
+        "The box, `MIN_LON,MIN_LAT,MAX_LON,MAX_LAT` in decimal degrees, with MIN < MAX and a \
+         side of at most the configured `max_box_side_m`.",
+    ))
 }
 
 impl LayerRequest {

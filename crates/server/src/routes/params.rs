@@ -255,12 +255,16 @@ pub fn text(pattern: &str) -> ObjectBuilder {
 
 /// `haz` in a query.
 pub fn haz_schema() -> ObjectBuilder {
-    text(HAZ_PATTERN).examples([Value::from("0.2,0.16,0.12")])
+    text(HAZ_PATTERN)
+        .examples([Value::from("0.2,0.16,0.12")])
+        .description(Some(
+            "Three HAZ scores (each 0-10) for the 0-100, 100-200 and 200-300 m bands.",
+        ))
 }
 
 /// A `LAT,LON` point in a query.
 pub fn point_schema() -> ObjectBuilder {
-    text(POINT_PATTERN)
+    text(POINT_PATTERN).description(Some("A point, `LAT,LON` in decimal degrees."))
 }
 
 /// A string schema with these values.
@@ -272,12 +276,18 @@ pub fn string_enum(values: &[&str]) -> ObjectBuilder {
 
 /// `preset`: the Table 1 columns.
 pub fn preset_schema() -> ObjectBuilder {
-    string_enum(shyway_core::hazard::PRESETS).examples([Value::from("table1-col2")])
+    string_enum(shyway_core::hazard::PRESETS)
+        .examples([Value::from("table1-col2")])
+        .description(Some(
+            "A column of the study's Table 1 (default `table1-col2`); other parameters override it.",
+        ))
 }
 
 /// `penalty`.
 pub fn penalty_schema() -> ObjectBuilder {
-    string_enum(&["per_edge", "per_metre"])
+    string_enum(&["per_edge", "per_metre"]).description(Some(
+        "`per_edge` (the study's equation 2, default) or `per_metre` (with `factor`).",
+    ))
 }
 
 fn number_in(lo: f64, hi: f64) -> ObjectBuilder {

@@ -108,13 +108,19 @@ pub struct RouteQuery {
 
 /// `bc`.
 fn bc_schema() -> ObjectBuilder {
-    string_enum(&["exact", "sampled"])
+    string_enum(&["exact", "sampled"]).description(Some(
+        "`exact` (default) or `sampled` betweenness (with `bc_sources` and `seed`).",
+    ))
 }
 
 /// `max_detour`: 0, or 1 to 100.
 fn detour_schema() -> Schema {
     Schema::OneOf(
         OneOfBuilder::new()
+            .description(Some(
+                "Longest social route as a multiple of the shortest: 0 (no cap) or 1 to 100; \
+                 default from `routing.max_detour`.",
+            ))
             .item(
                 ObjectBuilder::new()
                     .schema_type(Type::Number)

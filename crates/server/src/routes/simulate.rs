@@ -141,25 +141,32 @@ pub struct PostQuery {
 }
 
 fn preset_names() -> ObjectBuilder {
-    string_enum(presets::NAMES).examples([serde_json::Value::from("five_with_group")])
+    string_enum(presets::NAMES)
+        .examples([serde_json::Value::from("five_with_group")])
+        .description(Some("The preset scenario."))
 }
 
 fn pmd_types() -> ObjectBuilder {
-    string_enum(PMD_TYPES)
+    string_enum(PMD_TYPES).description(Some("PMD kind: `type1` or `type2` (default)."))
 }
 
 fn models() -> ObjectBuilder {
     string_enum(&["paper", "pysocialforce"])
+        .description(Some("Force model: `paper` (default) or `pysocialforce`."))
 }
 
 fn formats() -> ObjectBuilder {
     string_enum(&["geojson", "json", "png"])
+        .description(Some("`geojson` (default; also `json`) or `png`."))
 }
 
 fn anchor_schema() -> ObjectBuilder {
     text(
         r"^-?0*(89(\.0+)?|([1-7]?[0-9]|8[0-8])(\.[0-9]+)?),-?0*(180(\.0+)?|(1[0-7][0-9]|[1-9]?[0-9])(\.[0-9]+)?)$",
     )
+    .description(Some(
+        "`LAT,LON` of the scene's local origin (latitude within ±89); output in `[lon, lat]`.",
+    ))
 }
 
 /// The longest preset: 300 s at the paper model's 0.1 s step.
