@@ -307,6 +307,10 @@ async fn query_errors_answer_400_with_the_json_error_shape() {
         ("/simulate?preset=gate&anchor=NaN,0", "InvalidValue"),
         ("/simulate?preset=gate&anchor=inf,0", "InvalidValue"),
         ("/simulate?preset=gate&seed=-1", "InvalidQuery"),
+        (
+            "/simulate?preset=gate&seed=9007199254740992",
+            "InvalidValue",
+        ),
         ("/simulate?preset=gate&seed=x", "InvalidQuery"),
         ("/simulate?preset=gate&include_local=maybe", "InvalidQuery"),
         ("/simulate?preset=gate&colour=red", "InvalidQuery"),

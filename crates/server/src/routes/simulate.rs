@@ -35,6 +35,8 @@ use utoipa::{IntoParams, ToSchema};
 pub const DEFAULT_PNG_SIZE: (u32, u32) = (900, 600);
 /// Largest picture side, pixels.
 pub const MAX_PNG_SIDE: u32 = 4000;
+/// Largest preset seed: 2^53 - 1, exact in any JSON reader.
+pub const MAX_SEED: u64 = (1 << 53) - 1;
 /// PMD kinds a preset may be asked for.
 pub const PMD_TYPES: &[&str] = &["type1", "type2"];
 
@@ -98,7 +100,7 @@ pub struct PresetQuery {
     /// `paper` (default) or `pysocialforce`.
     #[param(schema_with = models)]
     pub model: Option<String>,
-    /// Placement seed (default 1).
+    /// Placement seed (default 1), at most 2^53 - 1 (exact in any JSON reader).
     #[param(maximum = 9007199254740991_u64)]
     pub seed: Option<u64>,
     /// `LAT,LON` of the local origin (latitude within ±89).
@@ -434,6 +436,13 @@ impl PresetRequest {
         if !PMD_TYPES.contains(&pmd_type.as_str()) {
             return Err(AppError::InvalidValue(format!(
                 "pmd_type must be type1 or type2, got {pmd_type:?}"
+            )));
+        }
+        if let Some(seed) = q.seed
+            && seed > MAX_SEED
+        {
+            return Err(AppError::InvalidValue(format!(
+                "seed must be at most {MAX_SEED} (2^53 - 1), got {seed}"
             )));
         }
         let model = q.model.as_deref().map_or(Ok(Model::Paper), parse_model)?;
