@@ -307,12 +307,16 @@ async fn query_errors_answer_400_with_the_json_error_shape() {
         ("/simulate?preset=gate&anchor=NaN,0", "InvalidValue"),
         ("/simulate?preset=gate&anchor=inf,0", "InvalidValue"),
         ("/simulate?preset=gate&seed=-1", "InvalidQuery"),
+        (
+            "/simulate?preset=gate&seed=9007199254740992",
+            "InvalidValue",
+        ),
         ("/simulate?preset=gate&seed=x", "InvalidQuery"),
         ("/simulate?preset=gate&include_local=maybe", "InvalidQuery"),
         ("/simulate?preset=gate&colour=red", "InvalidQuery"),
         ("/simulate?preset=gate&preset=gate", "InvalidQuery"),
         ("/simulate?preset=gate&format=svg", "InvalidValue"),
-        ("/simulate?preset=gate&width=600", "InvalidQuery"),
+        ("/simulate?preset=gate&width=10", "InvalidValue"),
         ("/simulate?preset=gate&format=png&width=10", "InvalidValue"),
         (
             "/simulate?preset=gate&format=png&width=100000",
