@@ -1,0 +1,69 @@
+//! Costing: the per-edge scores HAZ, PA, BC and IC of a sub-network, from its zone
+//! distances, its betweenness and the observed usage. The search turns them into weights.
+
+use crate::graph::StreetGraph;
+use crate::hazard::HazardParams;
+use crate::subnet_bc::{EdgeZoneDistances, SubnetBc};
+use crate::usage::UsageDensity;
+use crate::zones::Zones;
+use shyway_cancel::{Cancel, Cancelled};
+use std::sync::Arc;
+
+/// Per-edge scores of a sub-network, by local edge id.
+#[derive(Debug, Clone, Default)]
+pub struct EdgeScores {
+    /// Distances to the nearest zones, as the sub-network keeps them.
+    pub distances: Arc<EdgeZoneDistances>,
+    /// HAZ.
+    pub haz: Vec<f64>,
+    /// PA.
+    pub pa: Vec<f64>,
+    /// BC, scaled to `[0, bc_max]`.
+    pub bc: Vec<f64>,
+    /// IC, scaled to `[0, ic_max]`.
+    pub ic: Vec<f64>,
+}
+
+impl EdgeScores {
+    /// HAZ + PA + BC + IC of local edge `e`.
+    pub fn score(&self, e: usize) -> f64 {
+        self.haz[e] + self.pa[e] + self.bc[e] + self.ic[e]
+    }
+}
+
+/// Scores every edge of a sub-network.
+pub fn score_edges(
+    graph: &StreetGraph,
+    sub: &SubnetBc,
+    zones: &Zones,
+    params: &HazardParams,
+    usage: Option<&UsageDensity>,
+) -> EdgeScores {
+    match score_edges_until(graph, sub, zones, params, usage, &Cancel::never()) {
+        Ok(s) => s,
+        Err(Cancelled) => unreachable!("a token that is never cancelled"),
+    }
+}
+
+/// [`score_edges`] that stops soon after `cancel` is cancelled.
+pub fn score_edges_until(
+    graph: &StreetGraph,
+    sub: &SubnetBc,
+    zones: &Zones,
+    params: &HazardParams,
+    usage: Option<&UsageDensity>,
+    cancel: &Cancel,
+) -> Result<EdgeScores, Cancelled> {
+    let m = sub.net.edge_count();
+    let d = sub.zone_distances_until(graph, zones, cancel)?;
+    Ok(EdgeScores {
+        haz: d.zone_m.iter().map(|&z| params.haz_at(z)).collect(),
+        pa: d.intersection_m.iter().map(|&i| params.pa_at(i)).collect(),
+        distances: Arc::clone(&d),
+        bc: sub.scaled(params.bc_max),
+        ic: match usage {
+            Some(u) if params.ic_max > 0.0 => u.edge_values(graph, &sub.net.edges, params.ic_max),
+            _ => vec![0.0; m],
+        },
+    })
+}

@@ -1,0 +1,300 @@
+//! Socially acceptable routing: equation (2)/(3) edge weights on the query's sub-network,
+//! searched with A*, next to the plain shortest route.
+//!
+//! A query goes snap -> sub-network and betweenness (cached) -> costing ([`score_edges`])
+//! -> search (Dijkstra, A*, [`DetourCap`]) -> [`Exposure`]; the battery journeys
+//! ([`route_with_battery`]) are made of whole queries. This module holds the query and
+//! answer types and the entry points that wire those steps; each step has its own file.
+
+mod battery;
+mod costing;
+mod exposure;
+mod search;
+
+pub use crate::subnet_bc::{BcCache, BcError, BcMode, EdgeZoneDistances, SubnetBc};
+pub use battery::{
+    BatteryOutcome, ChargingStop, MAX_STATIONS_TRIED, route_with_battery, route_with_battery_until,
+};
+pub use costing::{EdgeScores, score_edges, score_edges_until};
+pub use exposure::{Exposure, MAIN_ROADS};
+pub use search::{DETOUR_STEPS, DetourCap};
+
+use crate::geometry::{LocalFrame, LonLat};
+use crate::graph::StreetGraph;
+use crate::hazard::{HazardParams, ProjectedZones};
+use crate::ids::{EdgeIx, NodeIx};
+use crate::snap::TooFar;
+use crate::subnet::SquareBox;
+use crate::usage::UsageDensity;
+use crate::zones::Zones;
+use serde::Serialize;
+use shyway_cancel::{Cancel, Cancelled};
+use std::time::Instant;
+
+/// Errors of a route query.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RouteError {
+    /// The origin or destination is too far from the network.
+    #[error("{which}: {source}")]
+    TooFar {
+        /// `origin` or `destination`.
+        which: &'static str,
+        /// Details.
+        source: TooFar,
+    },
+    /// Both points snap to the same node.
+    #[error("origin and destination snap to the same street node {0}; pick points farther apart")]
+    SamePoint(i64),
+    /// No path in the sub-network.
+    #[error(
+        "no route from {from} to {to} within the {side_m:.0} m sub-network of profile {profile}"
+    )]
+    NoRoute {
+        /// Origin OSM node.
+        from: i64,
+        /// Destination OSM node.
+        to: i64,
+        /// Box side in metres.
+        side_m: f64,
+        /// Profile.
+        profile: String,
+    },
+    /// A parameter is out of range.
+    #[error(transparent)]
+    Invalid(#[from] crate::hazard::InvalidParam),
+    /// The query is over a cost cap ([`crate::subnet_bc::BcCaps`]); nothing was computed.
+    #[error("{0}")]
+    TooBig(String),
+    /// The query was cancelled (timed out, dropped, or the service is shutting down).
+    #[error("cancelled")]
+    Cancelled,
+    /// The destination is beyond the battery range and no charging station helps.
+    #[error(
+        "the route is {length_m:.0} m, beyond the battery range of {range_m:.0} m, and no charging station within range makes both legs fit"
+    )]
+    OutOfRange {
+        /// Length of the direct social route, metres.
+        length_m: f64,
+        /// The range, metres.
+        range_m: f64,
+    },
+}
+
+/// Everything a route query can set.
+#[derive(Debug, Clone)]
+pub struct RouteQuery<'a> {
+    /// Origin.
+    pub from: LonLat,
+    /// Destination.
+    pub to: LonLat,
+    /// Cost function hyperparameters.
+    pub params: HazardParams,
+    /// Sub-network box side in metres (the study: 5000).
+    pub box_m: f64,
+    /// Grid the box centre snaps to, in metres (0: exact midpoint).
+    pub box_snap_m: f64,
+    /// Farthest a point may be from the network, in metres.
+    pub snap_max_m: f64,
+    /// Zones in force.
+    pub zones: &'a Zones,
+    /// Observed usage density for IC, if any.
+    pub usage: Option<&'a UsageDensity>,
+    /// Betweenness mode.
+    pub bc: BcMode,
+}
+
+impl From<BcError> for RouteError {
+    fn from(e: BcError) -> Self {
+        match e {
+            BcError::TooBig(m) => RouteError::TooBig(m),
+            BcError::Cancelled => RouteError::Cancelled,
+        }
+    }
+}
+
+impl From<Cancelled> for RouteError {
+    fn from(_: Cancelled) -> Self {
+        RouteError::Cancelled
+    }
+}
+
+/// A path through the graph.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RoutePath {
+    /// Graph nodes along the path, origin first.
+    pub nodes: Vec<NodeIx>,
+    /// Graph edges along the path.
+    pub edges: Vec<EdgeIx>,
+    /// Length in metres.
+    pub length_m: f64,
+    /// Cost under the social weights, metres.
+    pub cost: f64,
+}
+
+/// Timings of a route query, milliseconds.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Timings {
+    /// Snapping.
+    pub snap_ms: f64,
+    /// Sub-network and betweenness (0 on a cache hit).
+    pub subnet_ms: f64,
+    /// Betweenness alone, as computed (also on a hit: when it was computed).
+    pub bc_ms: f64,
+    /// Scores.
+    pub score_ms: f64,
+    /// Dijkstra + A*.
+    pub search_ms: f64,
+    /// All.
+    pub total_ms: f64,
+}
+
+/// The answer to a route query.
+#[derive(Debug, Clone, Serialize)]
+pub struct RouteOutcome {
+    /// The socially acceptable route.
+    pub social: RoutePath,
+    /// The shortest route (by length).
+    pub shortest: RoutePath,
+    /// L_sp, the shortest path length in metres.
+    pub lsp_m: f64,
+    /// Social route length over shortest, minus one, in percent.
+    pub increment_pct: f64,
+    /// Exposure of the social route.
+    pub social_exposure: Exposure,
+    /// Exposure of the shortest route.
+    pub shortest_exposure: Exposure,
+    /// The box used.
+    pub square: SquareBox,
+    /// Sub-network nodes.
+    pub subnet_nodes: usize,
+    /// Sub-network edges.
+    pub subnet_edges: usize,
+    /// Whether the betweenness came from the cache.
+    pub bc_cached: bool,
+    /// The detour cap and whether it bound.
+    pub detour: DetourCap,
+    /// Snap distances in metres (origin, destination).
+    pub snap_m: [f64; 2],
+    /// Timings.
+    pub timings: Timings,
+}
+
+/// Routes one query on `graph`, using `cache` for the sub-network betweenness.
+pub fn route(
+    graph: &StreetGraph,
+    cache: &BcCache,
+    q: &RouteQuery,
+) -> Result<RouteOutcome, RouteError> {
+    route_until(graph, cache, q, &Cancel::never())
+}
+
+/// [`route`] that stops with [`RouteError::Cancelled`] soon after `cancel` is cancelled;
+/// a box over the cache's caps is refused ([`RouteError::TooBig`]) before any work.
+pub fn route_until(
+    graph: &StreetGraph,
+    cache: &BcCache,
+    q: &RouteQuery,
+    cancel: &Cancel,
+) -> Result<RouteOutcome, RouteError> {
+    let t0 = Instant::now();
+    q.params.validate()?;
+    let so = graph
+        .snap(q.from, q.snap_max_m)
+        .map_err(|source| RouteError::TooFar {
+            which: "origin",
+            source,
+        })?;
+    let sd = graph
+        .snap(q.to, q.snap_max_m)
+        .map_err(|source| RouteError::TooFar {
+            which: "destination",
+            source,
+        })?;
+    if so.node == sd.node {
+        return Err(RouteError::SamePoint(graph.node(so.node).osm_id.0));
+    }
+    let (po, pd) = (graph.node(so.node).pos, graph.node(sd.node).pos);
+    let snap_ms = ms(t0);
+
+    let t1 = Instant::now();
+    let square = SquareBox::for_pair(po, pd, q.box_m, q.box_snap_m, graph.frame());
+    let (sub, bc_cached) = cache.get_until(graph, square, q.bc, cancel)?;
+    let subnet_ms = ms(t1);
+
+    let no_route = || RouteError::NoRoute {
+        from: graph.node(so.node).osm_id.0,
+        to: graph.node(sd.node).osm_id.0,
+        side_m: square.side_m,
+        profile: graph.report().profile.clone(),
+    };
+    let (lo, ld) = match (sub.net.local(so.node), sub.net.local(sd.node)) {
+        (Some(a), Some(b)) => (a, b),
+        _ => return Err(no_route()),
+    };
+
+    let t2 = Instant::now();
+    let scores = score_edges_until(graph, &sub, q.zones, &q.params, q.usage, cancel)?;
+    let score_ms = ms(t2);
+
+    cancel.check()?;
+    let t3 = Instant::now();
+    let found = search::search(
+        graph,
+        &sub.net,
+        &scores,
+        &q.params,
+        (lo, ld),
+        pd,
+        cancel,
+        no_route,
+    )?;
+    let search_ms = ms(t3);
+
+    let csr = &sub.net.csr;
+    let to_path = |local: &[u32], cost: f64| {
+        let edges: Vec<EdgeIx> = local.iter().map(|&e| sub.net.edges[e as usize]).collect();
+        let mut nodes = vec![so.node];
+        nodes.extend(edges.iter().map(|&e| graph.endpoints(e).1));
+        RoutePath {
+            length_m: local.iter().map(|&e| csr.length(e)).sum(),
+            nodes,
+            edges,
+            cost,
+        }
+    };
+    let shortest = to_path(&found.shortest, found.shortest_cost);
+    let social = to_path(&found.social, found.social_cost);
+    let frame = LocalFrame::new(square.center);
+    let projected = ProjectedZones::new(q.zones, &frame);
+    let exposure = |local: &[u32]| {
+        exposure::exposure(
+            graph, &sub.net, &scores, &projected, &frame, &q.params, local,
+        )
+    };
+    Ok(RouteOutcome {
+        increment_pct: (social.length_m / shortest.length_m - 1.0) * 100.0,
+        social_exposure: exposure(&found.social),
+        shortest_exposure: exposure(&found.shortest),
+        social,
+        shortest,
+        lsp_m: found.lsp_m,
+        square,
+        subnet_nodes: sub.net.node_count(),
+        subnet_edges: sub.net.edge_count(),
+        bc_cached,
+        detour: found.detour,
+        snap_m: [so.distance_m, sd.distance_m],
+        timings: Timings {
+            snap_ms,
+            subnet_ms,
+            bc_ms: sub.compute_ms,
+            score_ms,
+            search_ms,
+            total_ms: ms(t0),
+        },
+    })
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
