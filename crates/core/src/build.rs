@@ -362,13 +362,14 @@ fn keep_needed_last_resort<'a>(
     // Adjacency by raw node: the regular network, and the last-resort one with segment ids.
     let mut regular: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
     let mut spare: Vec<Vec<(u32, f64, u32)>> = vec![Vec::new(); n];
-    let mut segments: Vec<(u32, u32)> = Vec::new(); // (piece, index of its first node)
-    for (pi, p) in pieces.iter().enumerate() {
-        for (i, w) in p.nodes.windows(2).enumerate() {
+    // Last-resort segments are numbered in piece order, as the split below walks them.
+    let mut segments = 0u32;
+    for p in &pieces {
+        for w in p.nodes.windows(2) {
             let (a, b, d) = (w[0], w[1], seg_len(w[0], w[1]));
             if p.last_resort {
-                let id = segments.len() as u32;
-                segments.push((pi as u32, i as u32));
+                let id = segments;
+                segments += 1;
                 spare[a as usize].push((b, d, id));
                 spare[b as usize].push((a, d, id));
             } else {
@@ -378,7 +379,7 @@ fn keep_needed_last_resort<'a>(
         }
     }
     let attached = |x: u32| !regular[x as usize].is_empty();
-    let mut needed = vec![false; segments.len()];
+    let mut needed = vec![false; segments as usize];
     let mut dist = vec![f64::INFINITY; n];
     let mut via: Vec<Option<(u32, u32)>> = vec![None; n]; // (previous node, segment)
     let mut touched: Vec<u32> = Vec::new();
@@ -434,18 +435,14 @@ fn keep_needed_last_resort<'a>(
     }
     // Split last-resort pieces into their runs of needed segments.
     let mut out = Vec::with_capacity(pieces.len());
-    let mut seg_of: HashMap<(u32, u32), u32> = HashMap::default();
-    for (id, &key) in segments.iter().enumerate() {
-        seg_of.insert(key, id as u32);
-    }
-    for (pi, p) in pieces.into_iter().enumerate() {
+    let mut next_segment = needed.iter();
+    for p in pieces {
         if !p.last_resort {
             out.push(p);
             continue;
         }
         let mut run: Vec<u32> = Vec::new();
-        for (i, w) in p.nodes.windows(2).enumerate() {
-            let keep = needed[seg_of[&(pi as u32, i as u32)] as usize];
+        for (w, &keep) in p.nodes.windows(2).zip(next_segment.by_ref()) {
             let len = seg_len(w[0], w[1]);
             if keep {
                 report.last_resort_kept_m += len;

@@ -11,9 +11,8 @@ use crate::geometry::LocalFrame;
 use crate::graph::StreetGraph;
 use crate::hazard::ProjectedZones;
 use crate::subnet::{SquareBox, SubNetwork};
-use crate::zone_field::ZoneField;
+use crate::zone_field::{ZoneField, par_map_until};
 use crate::zones::Zones;
-use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 use serde::{Deserialize, Serialize};
 use shyway_cancel::{Cancel, Cancelled};
@@ -211,33 +210,17 @@ impl SubnetBc {
         // next to the betweenness: the zones are indexed).
         let frame = LocalFrame::new(self.square.center);
         let projected = ProjectedZones::new(zones, &frame);
-        let m = self.net.edge_count();
-        // Edges are independent: chunks in parallel, in order (the same values on any
-        // number of threads), each chunk checking the token first.
-        let chunks: Vec<Vec<(f64, f64)>> = self
-            .net
-            .edges
-            .par_chunks(256)
-            .map(|chunk| {
-                cancel.check()?;
-                Ok(chunk
-                    .iter()
-                    .map(|&e| {
-                        let z = projected.distances(graph.edge(e), &frame);
-                        (z.shared_space_m, z.intersection_m)
-                    })
-                    .collect())
-            })
-            .collect::<Result<_, Cancelled>>()?;
-        let mut d = EdgeZoneDistances {
-            zone_m: Vec::with_capacity(m),
-            intersection_m: Vec::with_capacity(m),
-        };
-        for (zone_m, intersection_m) in chunks.into_iter().flatten() {
-            d.zone_m.push(zone_m);
-            d.intersection_m.push(intersection_m);
-        }
-        Ok(d)
+        // Edges are independent: measured in parallel, in order.
+        let (zone_m, intersection_m) = par_map_until(&self.net.edges, cancel, |&e| {
+            let z = projected.distances(graph.edge(e), &frame);
+            (z.shared_space_m, z.intersection_m)
+        })?
+        .into_iter()
+        .unzip();
+        Ok(EdgeZoneDistances {
+            zone_m,
+            intersection_m,
+        })
     }
 
     /// Betweenness min-max scaled to `[0, bc_max]`, by local edge id.

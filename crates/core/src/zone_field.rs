@@ -65,10 +65,13 @@ impl ZoneField {
         // Work items grouped by strip: edges by their first vertex, nodes by position.
         let mut by_strip: std::collections::BTreeMap<i64, (Vec<u32>, Vec<u32>)> =
             Default::default();
-        for (e, ..) in graph.edges() {
-            let edge = graph.edge(e);
-            let at = edge.geometry.first().copied().unwrap_or(origin);
-            by_strip.entry(strip_of(at)).or_default().0.push(e.0);
+        for (e, from, ..) in graph.edges() {
+            // An edge's geometry starts at its source node (a graph invariant).
+            by_strip
+                .entry(strip_of(graph.node(from).pos))
+                .or_default()
+                .0
+                .push(e.0);
         }
         for n in 0..graph.node_count() as u32 {
             let at = graph.node(NodeIx(n)).pos;
@@ -88,49 +91,25 @@ impl ZoneField {
             let centre = graph.frame().unproject([0.0, centre_y]);
             let frame = LocalFrame::new(LonLat::new(origin.lon, centre.lat));
             let projected = ProjectedZones::new(zones, &frame);
-            let measured: Vec<Vec<ZoneDistances>> = strip_nodes
-                .par_chunks(CHUNK)
-                .map(|chunk| {
-                    cancel.check()?;
-                    Ok(chunk
-                        .iter()
-                        .map(|&n| projected.point_distances(graph.node(NodeIx(n)).pos, &frame))
-                        .collect())
-                })
-                .collect::<Result<_, Cancelled>>()?;
-            for (&n, d) in strip_nodes.iter().zip(measured.into_iter().flatten()) {
+            let measured = par_map_until(&strip_nodes, cancel, |&n| {
+                projected.point_distances(graph.node(NodeIx(n)).pos, &frame)
+            })?;
+            for (&n, d) in strip_nodes.iter().zip(measured) {
                 nodes[n as usize] = d;
             }
-            let measured: Vec<Vec<ZoneDistances>> = strip_edges
-                .par_chunks(CHUNK)
-                .map(|chunk| {
-                    cancel.check()?;
-                    Ok(chunk
-                        .iter()
-                        .map(|&e| {
-                            let edge = graph.edge(EdgeIx(e));
-                            let (from, to) = graph.endpoints(EdgeIx(e));
-                            let at = |n: NodeIx| graph.node(n).pos;
-                            // The edge starts at its source node, measured above; its
-                            // target is measured when its strip came first.
-                            if edge.geometry.first() == Some(&at(from)) {
-                                let last = (edge.geometry.last() == Some(&at(to)))
-                                    .then(|| nodes[to.ix()])
-                                    .filter(|d| !d.shared_space_m.is_nan());
-                                projected.distances_knowing_ends(
-                                    edge,
-                                    &frame,
-                                    nodes[from.ix()],
-                                    last,
-                                )
-                            } else {
-                                projected.distances(edge, &frame)
-                            }
-                        })
-                        .collect())
-                })
-                .collect::<Result<_, Cancelled>>()?;
-            for (&e, d) in strip_edges.iter().zip(measured.into_iter().flatten()) {
+            // An edge's source node was measured just above (same strip); its target is
+            // measured when its strip came first.
+            let measured = par_map_until(&strip_edges, cancel, |&e| {
+                let (from, to) = graph.endpoints(EdgeIx(e));
+                let last = Some(nodes[to.ix()]).filter(|d| !d.shared_space_m.is_nan());
+                projected.distances_knowing_ends(
+                    graph.edge(EdgeIx(e)),
+                    &frame,
+                    nodes[from.ix()],
+                    last,
+                )
+            })?;
+            for (&e, d) in strip_edges.iter().zip(measured) {
                 edges[e as usize] = d;
             }
         }
@@ -167,4 +146,21 @@ impl ZoneField {
     pub fn heap_bytes(&self) -> usize {
         (self.edges.capacity() + self.nodes.capacity()) * std::mem::size_of::<ZoneDistances>()
     }
+}
+
+/// `f` over `items` in parallel chunks of [`CHUNK`], in order (the same values on any
+/// number of threads), each chunk checking `cancel` first.
+pub(crate) fn par_map_until<T: Sync, R: Send>(
+    items: &[T],
+    cancel: &Cancel,
+    f: impl Fn(&T) -> R + Sync,
+) -> Result<Vec<R>, Cancelled> {
+    let chunks: Vec<Vec<R>> = items
+        .par_chunks(CHUNK)
+        .map(|chunk| {
+            cancel.check()?;
+            Ok(chunk.iter().map(&f).collect())
+        })
+        .collect::<Result<_, Cancelled>>()?;
+    Ok(chunks.into_iter().flatten().collect())
 }
