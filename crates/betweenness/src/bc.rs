@@ -101,8 +101,8 @@ mod sweep;
 pub use driver::{
     Betweenness, betweenness, betweenness_classic, betweenness_from_sources,
     betweenness_from_sources_until, betweenness_unfolded, edge_betweenness,
-    edge_betweenness_sampled, edge_betweenness_sampled_until, edge_betweenness_until,
-    node_betweenness, sample_sources,
+    edge_betweenness_estimated, edge_betweenness_estimated_until, edge_betweenness_sampled,
+    edge_betweenness_sampled_until, edge_betweenness_until, node_betweenness, sample_sources,
 };
 
 // Graph JSON reading for the unit tests, shared with the cross-check tests.

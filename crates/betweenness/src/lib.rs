@@ -59,8 +59,9 @@ pub mod testgraph;
 
 pub use bc::{
     Betweenness, betweenness, betweenness_from_sources, betweenness_from_sources_until,
-    edge_betweenness, edge_betweenness_sampled, edge_betweenness_sampled_until,
-    edge_betweenness_until, node_betweenness, sample_sources,
+    edge_betweenness, edge_betweenness_estimated, edge_betweenness_estimated_until,
+    edge_betweenness_sampled, edge_betweenness_sampled_until, edge_betweenness_until,
+    node_betweenness, sample_sources,
 };
 pub use csr::{Csr, CsrError, OutEdge};
 pub use path::{astar, dijkstra};

@@ -149,11 +149,11 @@ pub(crate) fn betweenness_and_stats_until(
     let raw = if strategy == Strategy::Exact || force == Force::Unfolded {
         raw_sums(&pg, &sources, strategy, cancel)?
     } else if force == Force::Auto {
-        let (raw, s) = sweep::raw_sums_swept(&pg, &pg.folding(), strategy, cancel)?;
+        let (raw, s) = sweep::raw_sums_swept(&pg, &pg.folding(), None, strategy, cancel)?;
         stats = Some(s);
         raw
     } else {
-        raw_sums_folded(&pg, &pg.folding(), strategy, cancel)?
+        raw_sums_folded(&pg, &pg.folding(), None, strategy, cancel)?
     };
     Ok((finish(&pg, raw, None), stats))
 }
@@ -325,6 +325,87 @@ pub fn edge_betweenness_sampled_until(
     Ok(betweenness_from_sources_until(g, &sources, cancel)?.edges)
 }
 
+/// An unbiased estimate of [`edge_betweenness`] from the sources of a random
+/// `share` (in `(0, 1]`) of the fold groups, swept like the exact computation
+/// and extrapolated by the inverse of the share of groups drawn.
+///
+/// [`edge_betweenness_sampled`] gives each sampled source a search of its own
+/// and so costs more per source than the exact computation (which folds and
+/// sweeps); this keeps both, so its time is about `share` of the exact time
+/// plus the hierarchy's build. A group is a source and the single-exit nodes
+/// that hang from it (a quarter of a street network's nodes), so sources are
+/// drawn in clusters: for the same share the error is somewhat larger than
+/// with independent sources. Groups are drawn without replacement, each with
+/// probability `k / groups`, deterministic in `seed`; `share >= 1` is the exact
+/// computation. Graphs with zero-length edges (no sweeps) fall back to
+/// [`edge_betweenness_sampled`] with `share` of the nodes.
+///
+/// ```
+/// use shyway_betweenness::{edge_betweenness, edge_betweenness_estimated, Csr};
+/// use shyway_betweenness::testgraph::{street_grid, GridParams};
+/// let t = street_grid(&GridParams::sized(30, 30), 3);
+/// let g = Csr::from_edges(t.n, &t.edges).unwrap();
+/// let exact = edge_betweenness(&g);
+/// assert_eq!(edge_betweenness_estimated(&g, 1.0, 7), exact);
+/// let est = edge_betweenness_estimated(&g, 0.3, 7);
+/// let sum = |v: &[f64]| v.iter().sum::<f64>();
+/// // The total (the mean path length, in edges) is estimated within a few percent.
+/// assert!((sum(&est) / sum(&exact) - 1.0).abs() < 0.05);
+/// ```
+pub fn edge_betweenness_estimated(g: &Csr, share: f64, seed: u64) -> Vec<f64> {
+    match edge_betweenness_estimated_until(g, share, seed, &Cancel::never()) {
+        Ok(b) => b,
+        Err(Cancelled) => unreachable!("a token that is never cancelled"),
+    }
+}
+
+/// [`edge_betweenness_estimated`] that stops soon after `cancel` is cancelled.
+pub fn edge_betweenness_estimated_until(
+    g: &Csr,
+    share: f64,
+    seed: u64,
+    cancel: &Cancel,
+) -> Result<Vec<f64>, Cancelled> {
+    if share.is_nan() || share >= 1.0 {
+        return edge_betweenness_until(g, cancel);
+    }
+    let share = share.max(0.0);
+    let pg = PairGraph::new(g);
+    let strategy = pg.strategy();
+    if strategy == Strategy::Exact {
+        let k = (share * pg.n as f64).ceil() as usize;
+        return edge_betweenness_sampled_until(g, k, seed, cancel);
+    }
+    // Systematic sampling: every `step`-th group from a random offset. Groups are in
+    // the breadth-first order of their roots, so this spreads the sources over the
+    // graph (less variance than independent draws), and each group is drawn with
+    // probability exactly 1 / step, so scaling by `step` is unbiased.
+    let step = (1.0 / share.max(1e-6)).round().max(1.0) as usize;
+    let offset = SplitMix64::new(seed).below(step as u64) as usize;
+    Ok(estimated_systematic(&pg, strategy, step, offset, cancel)?.edges)
+}
+
+/// Betweenness from the fold groups `offset, offset + step, ...`, scaled by `step`.
+fn estimated_systematic(
+    pg: &PairGraph,
+    strategy: Strategy,
+    step: usize,
+    offset: usize,
+    cancel: &Cancel,
+) -> Result<Betweenness, Cancelled> {
+    let fold = pg.folding();
+    let picked: Vec<u32> = (offset..fold.groups())
+        .step_by(step)
+        .map(|i| i as u32)
+        .collect();
+    let ((mut pairs, mut nodes), _) =
+        sweep::raw_sums_swept(pg, &fold, Some(&picked), strategy, cancel)?;
+    let up = step as f64;
+    pairs.iter_mut().for_each(|x| *x *= up);
+    nodes.iter_mut().for_each(|x| *x *= up);
+    Ok(finish(pg, (pairs, nodes), None))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -337,6 +418,40 @@ mod tests {
         for (x, y) in ours.iter().zip(other) {
             assert!((x - y).abs() <= 1e-12 + 1e-9 * y.abs(), "{x} vs {y}");
         }
+    }
+
+    #[test]
+    fn estimates_over_every_offset_average_to_the_exact_values() {
+        // Systematic samples with offsets 0..step partition the fold groups, so their
+        // mean is the exact betweenness: the estimator is unbiased, and each offset's
+        // estimate is near it.
+        let t = crate::testgraph::street_grid(&crate::testgraph::GridParams::sized(18, 18), 4);
+        let g = Csr::from_edges(t.n, &t.edges).unwrap();
+        let exact = betweenness(&g);
+        let pg = PairGraph::new(&g);
+        let strategy = pg.strategy();
+        assert_ne!(
+            strategy,
+            Strategy::Exact,
+            "a street grid has positive lengths"
+        );
+        for step in [2, 3, 4] {
+            let mut mean_edges = vec![0.0; g.edge_count()];
+            for offset in 0..step {
+                let est =
+                    estimated_systematic(&pg, strategy, step, offset, &Cancel::never()).unwrap();
+                assert_ne!(est.edges, exact.edges, "one offset is a sample, not all");
+                for (m, e) in mean_edges.iter_mut().zip(&est.edges) {
+                    *m += e / step as f64;
+                }
+            }
+            assert_close(&mean_edges, &exact.edges);
+        }
+        // Share 1 is exact; a cancelled token stops it.
+        assert_eq!(edge_betweenness_estimated(&g, 1.0, 3), exact.edges);
+        let cancel = Cancel::new();
+        cancel.cancel();
+        assert!(edge_betweenness_estimated_until(&g, 0.25, 3, &cancel).is_err());
     }
 
     #[test]

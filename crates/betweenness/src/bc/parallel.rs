@@ -42,22 +42,30 @@ pub(super) fn raw_sums(
 }
 
 /// [`raw_sums`] over all sources, one search per fold group (positive
-/// lengths only).
+/// lengths only); with `groups`, over the sources of those fold groups only.
 pub(super) fn raw_sums_folded(
     g: &PairGraph,
     fold: &Folding,
+    groups: Option<&[u32]>,
     strategy: Strategy,
     cancel: &Cancel,
 ) -> Result<RawSums, Cancelled> {
     sum_over(
         g,
         strategy,
-        fold.groups(),
+        groups.map_or(fold.groups(), <[u32]>::len),
         cancel,
         |scratch, i, pair_acc, node_acc| {
-            scratch.run_group(g, strategy, fold, i, pair_acc, node_acc);
+            let gi = group_at(groups, i);
+            scratch.run_group(g, strategy, fold, gi, pair_acc, node_acc);
         },
     )
+}
+
+/// The `i`-th fold group of a run over `groups` (all groups when `None`).
+#[inline]
+pub(super) fn group_at(groups: Option<&[u32]>, i: usize) -> usize {
+    groups.map_or(i, |ids| ids[i] as usize)
 }
 
 /// Runs `work(scratch, i, pair_acc, node_acc)` for `i in 0..items` in

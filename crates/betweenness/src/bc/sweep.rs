@@ -34,7 +34,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use super::accumulate::add_chains;
 use super::keep_if;
 use super::pair_graph::PairGraph;
-use super::parallel::{RawSums, raw_sums_folded, sum_over_chunks};
+use super::parallel::{RawSums, group_at, raw_sums_folded, sum_over_chunks};
 use super::search::{Scratch, Strategy};
 use crate::fold::Folding;
 use crate::heap::RadixHeap;
@@ -460,27 +460,30 @@ fn ties_common(g: &PairGraph, strategy: Strategy) -> bool {
 }
 
 /// [`raw_sums_folded`] with the sweeps where they apply: the same
-/// sums (exactly, for every source without ties: integers).
+/// sums (exactly, for every source without ties: integers). With `groups`,
+/// only the sources of those fold groups.
 pub(super) fn raw_sums_swept(
     g: &PairGraph,
     fold: &Folding,
+    groups: Option<&[u32]>,
     strategy: Strategy,
     cancel: &Cancel,
 ) -> Result<(RawSums, SweepStats), Cancelled> {
+    let items = groups.map_or(fold.groups(), <[u32]>::len);
     let mut stats = SweepStats {
-        groups: fold.groups(),
+        groups: items,
         ..SweepStats::default()
     };
     if g.n < 2 || ties_common(g, strategy) {
         stats.skipped = true;
-        return Ok((raw_sums_folded(g, fold, strategy, cancel)?, stats));
+        return Ok((raw_sums_folded(g, fold, groups, strategy, cancel)?, stats));
     }
     let sw = Sweep::new(g);
     let swept = AtomicUsize::new(0);
     let tied = AtomicUsize::new(0);
     let sums = sum_over_chunks(
         g,
-        fold.groups(),
+        items,
         cancel,
         || {
             (
@@ -496,11 +499,14 @@ pub(super) fn raw_sums_swept(
                     return;
                 }
                 if ties >= GIVE_UP_AFTER && ties * 2 > tried {
-                    scratch.run_group(g, strategy, fold, next, pair_acc, node_acc);
+                    let gi = group_at(groups, next);
+                    scratch.run_group(g, strategy, fold, gi, pair_acc, node_acc);
                     next += 1;
                     continue;
                 }
-                let batch: Vec<usize> = (next..range.end.min(next + LANES)).collect();
+                let batch: Vec<usize> = (next..range.end.min(next + LANES))
+                    .map(|i| group_at(groups, i))
+                    .collect();
                 next += batch.len();
                 tried += batch.len();
                 let fold_tmp = &mut scratch.fold_tmp;
