@@ -119,6 +119,7 @@ pub fn evaluate_pair(
             params: c.params.clone(),
             box_m,
             box_snap_m: 0.0,
+            box_side_step_m: 0.0,
             snap_max_m: 1.0,
             zones,
             usage: None,

@@ -152,6 +152,7 @@ pub fn entrance_demand_until(
             params: o.params.clone(),
             box_m: o.box_m,
             box_snap_m: o.box_snap_m,
+            box_side_step_m: 0.0,
             snap_max_m: o.snap_max_m,
             zones,
             usage: None,

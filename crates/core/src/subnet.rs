@@ -56,12 +56,15 @@ impl SquareBox {
     ///
     /// With `snap_m > 0` the centre snaps to a grid of that many metres (in the frame of
     /// `grid_frame`), so that nearby queries share a box and its betweenness; the side then
-    /// grows as needed to keep both points 250 m inside.
+    /// grows as needed to keep both points 250 m inside. With `side_step_m > 0` a grown
+    /// side is rounded up to `box_m` plus a multiple of `side_step_m`, so that pairs of
+    /// similar lengths share a box too (a batch's choice: see `flows`).
     pub fn for_pair(
         o: LonLat,
         d: LonLat,
         box_m: f64,
         snap_m: f64,
+        side_step_m: f64,
         grid_frame: &LocalFrame,
     ) -> Self {
         let mid = LonLat::new((o.lon + d.lon) / 2.0, (o.lat + d.lat) / 2.0);
@@ -79,7 +82,12 @@ impl SquareBox {
             .fold(0.0, f64::max);
         let side = if reach > box_m / 2.0 {
             // With an exact centre, 2 x reach = max(|dx|, |dy|).
-            2.0 * reach + 500.0
+            let need = 2.0 * reach + 500.0;
+            if side_step_m > 0.0 {
+                box_m + ((need - box_m) / side_step_m).ceil() * side_step_m
+            } else {
+                need
+            }
         } else {
             box_m
         };
@@ -224,11 +232,13 @@ mod tests {
         let frame = LocalFrame::new(LonLat::new(9.19, 45.46));
         let o = frame.unproject([-1000.0, 0.0]);
         let d = frame.unproject([1000.0, 500.0]);
-        let b = SquareBox::for_pair(o, d, 5000.0, 0.0, &frame);
+        let b = SquareBox::for_pair(o, d, 5000.0, 0.0, 0.0, &frame);
         assert_eq!(b.side_m, 5000.0);
         let o = frame.unproject([-3000.0, 0.0]);
         let d = frame.unproject([3000.0, 1000.0]);
-        let b = SquareBox::for_pair(o, d, 5000.0, 0.0, &frame);
+        let b = SquareBox::for_pair(o, d, 5000.0, 0.0, 0.0, &frame);
         assert!((b.side_m - 6500.0).abs() < 1.0, "{}", b.side_m);
+        let b = SquareBox::for_pair(o, d, 5000.0, 0.0, 1000.0, &frame);
+        assert!((b.side_m - 7000.0).abs() < 1e-9, "{}", b.side_m);
     }
 }

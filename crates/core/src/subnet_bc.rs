@@ -33,6 +33,15 @@ pub enum BcMode {
         /// RNG seed.
         seed: u64,
     },
+    /// The exact computation's sweeps from a random `percent` % of its source groups,
+    /// extrapolated ([`shyway_betweenness::edge_betweenness_estimated`]): about that
+    /// share of the exact time. For batches of many boxes (`shyway flows --bc-percent`).
+    Estimated {
+        /// Share of the source groups, percent (1-100; 100 is exact).
+        percent: u32,
+        /// RNG seed.
+        seed: u64,
+    },
 }
 
 /// Why a sub-network's betweenness was not computed.
@@ -110,6 +119,14 @@ impl SubnetBc {
                 shyway_betweenness::edge_betweenness_sampled_until(
                     &net.csr,
                     sources.min(net.node_count()),
+                    seed,
+                    cancel,
+                )?
+            }
+            BcMode::Estimated { percent, seed } => {
+                shyway_betweenness::edge_betweenness_estimated_until(
+                    &net.csr,
+                    f64::from(percent) / 100.0,
                     seed,
                     cancel,
                 )?

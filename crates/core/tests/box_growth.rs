@@ -78,6 +78,7 @@ fn query<'a>(zones: &'a Zones, from: LonLat, to: LonLat, growth: BoxGrowth) -> R
         params: HazardParams::default(),
         box_m: 5000.0,
         box_snap_m: 0.0,
+        box_side_step_m: 0.0,
         snap_max_m: 50.0,
         zones,
         usage: None,

@@ -95,6 +95,7 @@ fn check_city(name: &str, file: &PathBuf, n: usize) -> Shares {
             params: params.clone(),
             box_m: 3000.0,
             box_snap_m: 500.0,
+            box_side_step_m: 0.0,
             snap_max_m: 100.0,
             zones: &zones,
             usage: None,

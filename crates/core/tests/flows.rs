@@ -2,7 +2,9 @@
 //! count change nothing, and merged shards equal a single run bit for bit.
 
 use shyway_core::flows::od::{OdPair, sample_od};
-use shyway_core::flows::{FlowOptions, FlowResult, Shard, run_flows_until};
+use shyway_core::flows::{
+    FlowOptions, FlowResult, FlowScenario, Shard, run_flows_until, run_scenarios_until,
+};
 use shyway_core::zones::zones_from_map;
 use shyway_core::{
     BcCache, BcMode, BuildOptions, Cancel, HazardParams, Profile, StreetGraph, Zones, build_graph,
@@ -60,6 +62,7 @@ fn opts(group: bool, shard: Option<Shard>) -> FlowOptions {
     FlowOptions {
         box_m: 1500.0,
         box_snap_m: 400.0,
+        box_side_step_m: 0.0,
         snap_max_m: 300.0,
         bc: BcMode::Exact,
         group_by_box: group,
@@ -117,6 +120,7 @@ fn flows_add_up_and_shards_merge_bit_for_bit() {
                     params: HazardParams::table1(1).unwrap(),
                     box_m: 1500.0,
                     box_snap_m: 400.0,
+                    box_side_step_m: 0.0,
                     snap_max_m: 300.0,
                     zones: &city().1,
                     usage: None,
@@ -190,4 +194,70 @@ fn cancelled_run_stops_and_bad_shard_is_refused() {
         r,
         Err(shyway_core::flows::FlowError::BadShard { .. })
     ));
+}
+
+#[test]
+fn scenarios_in_one_pass_equal_separate_runs_with_one_betweenness_per_box() {
+    let (g, zones) = city();
+    let pairs = pairs();
+    let (pa, pb) = (
+        HazardParams::table1(1).unwrap(),
+        HazardParams::table1(3).unwrap(),
+    );
+    // Scenario B also drops every other zone: other zones and other parameters.
+    let mut zb = zones.clone();
+    zb.zones = zones.zones.iter().step_by(2).cloned().collect();
+    let o = opts(true, None);
+    let separate = |z: &Zones, p: &HazardParams| {
+        let cache = BcCache::new(2);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let r = pool
+            .install(|| run_flows_until(g, &cache, z, p, &pairs, &o, &Cancel::never(), &|_, _| {}));
+        (r.unwrap(), cache.stats().1)
+    };
+    let ((a, computed_a), (b, computed_b)) = (separate(zones, &pa), separate(&zb, &pb));
+    assert_ne!(a.totals, b.totals, "the scenarios should differ");
+    let cache = BcCache::new(2);
+    let max_total = std::sync::atomic::AtomicUsize::new(0);
+    // One thread, so that the 2-entry cache holds the box of the group being routed.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let both = pool
+        .install(|| {
+            run_scenarios_until(
+                g,
+                &cache,
+                &[
+                    FlowScenario { zones, params: &pa },
+                    FlowScenario {
+                        zones: &zb,
+                        params: &pb,
+                    },
+                ],
+                &pairs,
+                &o,
+                &Cancel::never(),
+                &|done, total| {
+                    assert!(done <= total);
+                    max_total.fetch_max(total, std::sync::atomic::Ordering::Relaxed);
+                },
+            )
+        })
+        .unwrap();
+    assert_eq!(both, vec![a.clone(), b]);
+    assert_eq!(max_total.into_inner(), 2 * pairs.len());
+    // A box's betweenness is computed once for both scenarios (a 2-entry cache holds one
+    // thread's box while its pairs run): as many computations as one scenario alone.
+    let (_, computed) = cache.stats();
+    assert_eq!(
+        computed,
+        computed_a.max(computed_b),
+        "{computed_a} {computed_b}"
+    );
+    assert!(computed < computed_a + computed_b);
 }

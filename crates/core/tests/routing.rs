@@ -39,6 +39,7 @@ fn query(zones: &Zones, from: LonLat, to: LonLat) -> RouteQuery<'_> {
         params: HazardParams::default(),
         box_m: 5000.0,
         box_snap_m: 0.0,
+        box_side_step_m: 0.0,
         snap_max_m: 300.0,
         zones,
         usage: None,

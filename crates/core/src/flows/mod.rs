@@ -15,5 +15,6 @@ pub use aggregate::{FlowTotals, SideTotals, ZoneNear};
 pub use compare::FlowComparison;
 pub use od::{OdError, OdPair, OdSet, RowError};
 pub use run::{
-    BoxSharing, FlowError, FlowMeta, FlowOptions, FlowResult, PairRecord, Shard, run_flows_until,
+    BoxSharing, FlowError, FlowMeta, FlowOptions, FlowResult, FlowScenario, PairRecord, Shard,
+    run_flows_until, run_scenarios_until,
 };

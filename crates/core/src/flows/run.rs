@@ -52,6 +52,11 @@ pub struct FlowOptions {
     pub box_m: f64,
     /// Grid the box centre snaps to, metres (0: exact midpoint, no two pairs share).
     pub box_snap_m: f64,
+    /// Step a grown box side is rounded up to, metres (0: the side each pair needs, as
+    /// `/route` does). Pairs 4.5-6.5 km apart almost all need more than 5 km, each a
+    /// different side: a step lets pairs of similar length and place share a box.
+    #[serde(default)]
+    pub box_side_step_m: f64,
     /// Farthest an origin or destination may be from the network, metres.
     pub snap_max_m: f64,
     /// Betweenness mode.
@@ -166,10 +171,20 @@ fn box_key(graph: &StreetGraph, p: &OdPair, o: &FlowOptions) -> Option<BoxKey> {
         graph.node(b.node).pos,
         o.box_m,
         o.box_snap_m,
+        o.box_side_step_m,
         graph.frame(),
     );
     let k = sq.bbox.to_array().map(|v| (v * 1e7).round() as i64);
     Some([k[0], k[1], k[2], k[3], sq.side_m.round() as i64])
+}
+
+/// One scenario of a run: the zones and cost parameters the pairs are routed under.
+#[derive(Debug, Clone, Copy)]
+pub struct FlowScenario<'a> {
+    /// Zones in force.
+    pub zones: &'a Zones,
+    /// Cost function parameters.
+    pub params: &'a HazardParams,
 }
 
 /// Routes `pairs` (social and shortest) under `params` and `zones` and adds up the flows.
@@ -188,7 +203,28 @@ pub fn run_flows_until(
     cancel: &Cancel,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<FlowResult, FlowError> {
-    params.validate()?;
+    let one = [FlowScenario { zones, params }];
+    let mut r = run_scenarios_until(graph, cache, &one, pairs, opts, cancel, progress)?;
+    Ok(r.remove(0))
+}
+
+/// [`run_flows_until`] for several scenarios of one OD set (a what-if comparison): each
+/// box's pairs are routed under every scenario while its betweenness, which does not
+/// depend on zones or parameters, is at hand, so a box is computed once for all of them.
+/// The results, one per scenario in order, equal separate runs'. `progress` counts
+/// pair-scenarios (`total` = pairs x scenarios).
+pub fn run_scenarios_until(
+    graph: &StreetGraph,
+    cache: &BcCache,
+    scenarios: &[FlowScenario<'_>],
+    pairs: &[OdPair],
+    opts: &FlowOptions,
+    cancel: &Cancel,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<FlowResult>, FlowError> {
+    for sc in scenarios {
+        sc.params.validate()?;
+    }
     if let Some(s) = opts.shard
         && (s.count == 0 || s.index >= s.count)
     {
@@ -239,17 +275,26 @@ pub fn run_flows_until(
         flat.sort_unstable();
         flat.into_iter().map(|i| vec![i]).collect()
     };
-    let total: usize = work.iter().map(Vec::len).sum();
-    let near = (!zones.zones.is_empty()).then(|| ZoneNear::new(graph, zones, 3.0 * params.band_m));
+    let units: usize = work.iter().map(Vec::len).sum();
+    let total = units * scenarios.len();
+    let near: Vec<Option<ZoneNear>> = scenarios
+        .iter()
+        .map(|sc| {
+            (!sc.zones.zones.is_empty())
+                .then(|| ZoneNear::new(graph, sc.zones, 3.0 * sc.params.band_m))
+        })
+        .collect();
     let done = AtomicUsize::new(0);
-    let route_one = |i: usize| -> Result<(PairRecord, FlowTotals), FlowError> {
+    let route_one = |i: usize, sc: usize| -> Result<(PairRecord, FlowTotals), FlowError> {
         let p = &pairs[i];
+        let FlowScenario { zones, params } = scenarios[sc];
         let q = RouteQuery {
             from: p.from,
             to: p.to,
             params: params.clone(),
             box_m: opts.box_m,
             box_snap_m: opts.box_snap_m,
+            box_side_step_m: opts.box_side_step_m,
             snap_max_m: opts.snap_max_m,
             zones,
             usage: None,
@@ -276,7 +321,7 @@ pub fn run_flows_until(
                     [o.social.length_m, o.shortest.length_m],
                     [&o.social_exposure, &o.shortest_exposure],
                     o.increment_pct,
-                    near.as_ref().map(|n| (n, params)),
+                    near[sc].as_ref().map(|n| (n, params)),
                 );
                 rec.shortest_m = o.shortest.length_m;
                 rec.social_m = o.social.length_m;
@@ -293,45 +338,55 @@ pub fn run_flows_until(
         progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
         Ok((rec, t))
     };
-    let parts: Vec<(Vec<PairRecord>, FlowTotals)> = work
+    // Per group, per scenario: its records and totals.
+    type Part = Vec<(Vec<PairRecord>, FlowTotals)>;
+    let parts: Vec<Part> = work
         .par_iter()
         .map(|group| {
-            let mut recs = Vec::with_capacity(group.len());
-            let mut tot = FlowTotals::new();
+            let mut out: Part = (0..scenarios.len())
+                .map(|_| (Vec::with_capacity(group.len()), FlowTotals::new()))
+                .collect();
             for &i in group {
-                let (r, t) = route_one(i)?;
-                recs.push(r);
-                tot.add(&t);
+                for (sc, (recs, tot)) in out.iter_mut().enumerate() {
+                    let (r, t) = route_one(i, sc)?;
+                    recs.push(r);
+                    tot.add(&t);
+                }
             }
-            Ok((recs, tot))
+            Ok(out)
         })
         .collect::<Result<_, FlowError>>()?;
-    let mut totals = FlowTotals::new();
-    let mut records = Vec::with_capacity(total);
-    for (r, t) in parts {
-        totals.add(&t);
-        records.extend(r);
-    }
-    records.sort_by_key(|r| r.index);
-    Ok(FlowResult {
-        meta: FlowMeta {
-            profile: graph.report().profile.clone(),
-            graph: [graph.node_count() as u64, graph.edge_count() as u64],
-            params: params.clone(),
-            zones_fingerprint: zones.fingerprint(),
-            zone_count: zones.zones.len() as u64,
-            options: FlowOptions {
-                shard: None,
-                group_by_box: false,
-                ..opts.clone()
+    let mut results = Vec::with_capacity(scenarios.len());
+    for (sc, scenario) in scenarios.iter().enumerate() {
+        let mut totals = FlowTotals::new();
+        let mut records = Vec::with_capacity(units);
+        for part in &parts {
+            let (r, t) = &part[sc];
+            totals.add(t);
+            records.extend(r.iter().cloned());
+        }
+        records.sort_by_key(|r| r.index);
+        results.push(FlowResult {
+            meta: FlowMeta {
+                profile: graph.report().profile.clone(),
+                graph: [graph.node_count() as u64, graph.edge_count() as u64],
+                params: scenario.params.clone(),
+                zones_fingerprint: scenario.zones.fingerprint(),
+                zone_count: scenario.zones.zones.len() as u64,
+                options: FlowOptions {
+                    shard: None,
+                    group_by_box: false,
+                    ..opts.clone()
+                },
+                total_pairs: pairs.len() as u64,
             },
-            total_pairs: pairs.len() as u64,
-        },
-        shards: opts.shard.into_iter().collect(),
-        totals,
-        sharing,
-        pairs: records,
-    })
+            shards: opts.shard.into_iter().collect(),
+            totals,
+            sharing: sharing.clone(),
+            pairs: records,
+        });
+    }
+    Ok(results)
 }
 
 impl FlowResult {

@@ -94,6 +94,9 @@ pub struct RouteQuery<'a> {
     pub box_m: f64,
     /// Grid the box centre snaps to, in metres (0: exact midpoint).
     pub box_snap_m: f64,
+    /// Step a grown box side is rounded up to, in metres (0: the side the pair needs);
+    /// see [`SquareBox::for_pair`].
+    pub box_side_step_m: f64,
     /// Farthest a point may be from the network, in metres.
     pub snap_max_m: f64,
     /// Zones in force.
@@ -301,7 +304,14 @@ pub fn route_until(
     let snap_ms = ms(t0);
 
     let t1 = Instant::now();
-    let first = SquareBox::for_pair(po, pd, q.box_m, q.box_snap_m, graph.frame());
+    let first = SquareBox::for_pair(
+        po,
+        pd,
+        q.box_m,
+        q.box_snap_m,
+        q.box_side_step_m,
+        graph.frame(),
+    );
     let no_route = |side_m: f64, reason: String| RouteError::NoRoute {
         from: graph.node(so.node).osm_id.0,
         to: graph.node(sd.node).osm_id.0,

@@ -373,6 +373,7 @@ fn example_png(ex: &Experiment, results: &[PairResult]) -> Option<Vec<u8>> {
         params: ex.columns[1].params.clone(),
         box_m: ex.box_m,
         box_snap_m: 0.0,
+        box_side_step_m: 0.0,
         snap_max_m: 1.0,
         zones: ex.zones,
         usage: None,

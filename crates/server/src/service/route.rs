@@ -68,6 +68,7 @@ pub fn route(
         params: req.params.clone(),
         box_m: req.box_m,
         box_snap_m: state.config().routing.box_snap_m,
+        box_side_step_m: 0.0,
         snap_max_m: state.config().snap_max_m,
         zones: &zones,
         usage: req.usage.as_deref(),
