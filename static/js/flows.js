@@ -45,6 +45,8 @@ function requestBody(od) {
   const body = { ...od, profile: $('flows-profile').value, preset: $('flows-preset').value };
   const b = $('flows-compare').value;
   if (b !== 'none') body.compare = { preset: b };
+  const bc = Number($('flows-bc').value);
+  if (bc < 100) body.bc_percent = bc;
   return body;
 }
 

@@ -183,7 +183,10 @@ test('the Network view runs a sampled batch, shows progress, the flow map and a 
   await page.selectOption('#flows-profile', 'type2');
   await page.selectOption('#flows-preset', 'table1-col2');
   await page.selectOption('#flows-compare', 'table1-col1');
+  await page.selectOption('#flows-bc', '50');
+  const posted = page.waitForRequest((r) => r.method() === 'POST' && new URL(r.url()).pathname === '/flows');
   await page.click('#flows-run');
+  assert.equal((await posted).postDataJSON().bc_percent, 50);
   // Progress shows while the job runs, then the summary.
   await page.waitForSelector('#flows-watch:not([hidden])', { timeout: 10000 });
   await page.waitForSelector('#flows-summary:not([hidden])', { timeout: 120000 });
@@ -203,6 +206,7 @@ test('the Network view runs a sampled batch, shows progress, the flow map and a 
   await shot('07-network-diff.png');
   // A batch can be cancelled while it runs.
   await page.selectOption('#flows-compare', 'none');
+  await page.selectOption('#flows-bc', '100');
   await page.fill('#flows-pairs', '5000');
   await page.click('#flows-run');
   await page.waitForSelector('#flows-cancel:not([disabled])');

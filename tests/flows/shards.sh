@@ -7,8 +7,11 @@
 #   cargo build --release -p shyway-server
 #   tests/flows/shards.sh                      # 400 pairs, N = 2 4
 #   PAIRS=3000 SHARDS="1 2 4" tests/flows/shards.sh
+#   PAIRS=10000 FLOWS_ARGS="--bc-percent 25" NO_GROUP=1 tests/flows/shards.sh
 #
-# Env: SHYWAY_BIN (default target/release/shyway), PAIRS, SHARDS, OUT, PROFILE, CORES.
+# Env: SHYWAY_BIN (default target/release/shyway), PAIRS, SHARDS, OUT, PROFILE, CORES,
+# FLOWS_ARGS (more `shyway flows` options for every run), NO_GROUP=1 (also time a single
+# run with `--no-group` and check it gives the same files).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 BIN=${SHYWAY_BIN:-target/release/shyway}
@@ -17,6 +20,8 @@ SHARDS=${SHARDS:-"2 4"}
 OUT=${OUT:-artifacts/flows-shards}
 PROFILE=${PROFILE:-type2}
 CORES=${CORES:-$(nproc)}
+read -r -a EXTRA <<< "${FLOWS_ARGS:-}"
+NO_GROUP=${NO_GROUP:-}
 [ -x "$BIN" ] || { echo "no $BIN: cargo build --release -p shyway-server" >&2; exit 1; }
 rm -rf "$OUT" && mkdir -p "$OUT"
 
@@ -36,20 +41,42 @@ awk -v n="$PAIRS" 'BEGIN {
 }' > "$OUT/od.csv"
 
 now() { date +%s.%N; }
+# CPU seconds (user + system) of a command, written to the file $1: on a shared machine wall
+# times follow the load, CPU times much less.
+cpu() { local f=$1; shift; /usr/bin/time -f '%U %S' -o "$f" "$@"; }
+cpu_sum() { awk '{ s += $1 + $2 } END { printf "%.1f", s }' "$@"; }
 FILES="part.json flows.geojson edges.csv pairs.csv rows.csv summary.md"
 t0=$(now)
-"$BIN" flows --od "$OUT/od.csv" --profile "$PROFILE" --column 2 --out "$OUT/single" \
-  --threads "$CORES" --no-png 2> "$OUT/single.log"
+cpu "$OUT/single.cpu" "$BIN" flows --od "$OUT/od.csv" --profile "$PROFILE" --column 2 \
+  --out "$OUT/single" --threads "$CORES" --no-png "${EXTRA[@]}" 2> "$OUT/single.log"
 t1=$(now)
-printf 'single run (%s threads): %.1f s\n' "$CORES" "$(echo "$t1 - $t0" | bc)"
+printf 'single run (%s threads): %.1f s wall, %s s CPU; %s\n' "$CORES" "$(echo "$t1 - $t0" | bc)" \
+  "$(cpu_sum "$OUT/single.cpu")" \
+  "$(grep -o '[0-9]* betweenness computations, [0-9]* cache hits' "$OUT/single.log")"
 status=0
+if [ -n "$NO_GROUP" ]; then
+  t0=$(now)
+  cpu "$OUT/no-group.cpu" "$BIN" flows --od "$OUT/od.csv" --profile "$PROFILE" --column 2 \
+    --out "$OUT/no-group" --threads "$CORES" --no-png --no-group "${EXTRA[@]}" \
+    2> "$OUT/no-group.log"
+  t1=$(now)
+  same=yes
+  for f in $FILES; do
+    cmp -s "$OUT/single/$f" "$OUT/no-group/$f" || { same=no; echo "  $f differs" >&2; }
+  done
+  printf 'single run --no-group (%s threads): %.1f s wall, %s s CPU; %s; same files: %s\n' \
+    "$CORES" "$(echo "$t1 - $t0" | bc)" "$(cpu_sum "$OUT/no-group.cpu")" \
+    "$(grep -o '[0-9]* betweenness computations, [0-9]* cache hits' "$OUT/no-group.log")" "$same"
+  [ "$same" = yes ] || status=1
+fi
 for n in $SHARDS; do
   threads=$(( CORES / n )); [ "$threads" -ge 1 ] || threads=1
   t0=$(now)
   pids=()
   for ((k = 0; k < n; k++)); do
-    "$BIN" flows --od "$OUT/od.csv" --profile "$PROFILE" --column 2 --shard "$k/$n" \
-      --out "$OUT/n$n/part$k" --threads "$threads" --no-png 2> "$OUT/n$n-part$k.log" &
+    cpu "$OUT/n$n-part$k.cpu" "$BIN" flows --od "$OUT/od.csv" --profile "$PROFILE" --column 2 --shard "$k/$n" \
+      --out "$OUT/n$n/part$k" --threads "$threads" --no-png "${EXTRA[@]}" \
+      2> "$OUT/n$n-part$k.log" &
     pids+=($!)
   done
   for p in "${pids[@]}"; do wait "$p"; done
@@ -61,8 +88,8 @@ for n in $SHARDS; do
   for f in $FILES; do
     cmp -s "$OUT/single/$f" "$OUT/n$n/merged/$f" || { same=no; echo "  $f differs" >&2; }
   done
-  printf '%d shard processes (%d threads each) + merge: %.1f s, merged == single: %s\n' \
-    "$n" "$threads" "$(echo "$t1 - $t0" | bc)" "$same"
+  printf '%d shard processes (%d threads each) + merge: %.1f s wall, %s s CPU, merged == single: %s\n' \
+    "$n" "$threads" "$(echo "$t1 - $t0" | bc)" "$(cpu_sum "$OUT"/n"$n"-part*.cpu)" "$same"
   [ "$same" = yes ] || status=1
 done
 exit $status

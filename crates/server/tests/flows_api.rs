@@ -236,6 +236,31 @@ async fn a_comparison_gives_the_difference_of_two_scenarios() {
 }
 
 #[tokio::test]
+async fn an_estimated_betweenness_batch_routes_and_says_how() {
+    let s = state();
+    let body = |percent: u32| {
+        json!({
+            "sample": {"pairs": 6, "min_km": 0.5, "max_km": 2.0, "seed": 5},
+            "bc_percent": percent,
+            "wait": true
+        })
+    };
+    let (status, _, est) = send(&s, "POST", "/flows", Some(body(30))).await;
+    assert_eq!(status, StatusCode::OK, "{est}");
+    let run = &est["result"]["flows"]["meta"]["run"];
+    assert_eq!(run["options"]["bc"]["mode"], "estimated", "{run}");
+    assert_eq!(run["options"]["bc"]["percent"], 30);
+    let summary = &est["result"]["flows"]["meta"]["summary"];
+    assert_eq!(summary["routed"], 6, "{summary}");
+    // 100 percent is the exact computation.
+    let (_, _, exact) = send(&s, "POST", "/flows", Some(body(100))).await;
+    assert_eq!(
+        exact["result"]["flows"]["meta"]["run"]["options"]["bc"]["mode"],
+        "exact"
+    );
+}
+
+#[tokio::test]
 async fn limits_hold_before_any_work() {
     let s = state();
     let cases = [
@@ -264,6 +289,18 @@ async fn limits_hold_before_any_work() {
             "InvalidValue",
         ),
         (json!({"od": 7}), "InvalidQuery"),
+        (
+            json!({"sample": {"pairs": 5}, "bc_percent": 0}),
+            "InvalidValue",
+        ),
+        (
+            json!({"sample": {"pairs": 5}, "bc_percent": 101}),
+            "InvalidValue",
+        ),
+        (
+            json!({"sample": {"pairs": 5}, "bc_percent": -5}),
+            "InvalidValue",
+        ),
         (
             json!({"od": "from_lat,from_lon,to_lat,to_lon\nx,y,z,w\n"}),
             "InvalidValue",

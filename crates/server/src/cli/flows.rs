@@ -13,7 +13,9 @@ use shyway_core::flows::export::{
     FlowSummary, comparison_geojson, edges_csv, pairs_csv, to_geojson,
 };
 use shyway_core::flows::od::{self, OdPair, RowError};
-use shyway_core::flows::{FlowComparison, FlowOptions, FlowResult, Shard, run_flows_until};
+use shyway_core::flows::{
+    FlowComparison, FlowOptions, FlowResult, FlowScenario, Shard, run_scenarios_until,
+};
 use shyway_core::zones::{ZoneSource, Zones};
 use shyway_core::{BcCache, BcCaps, BcMode, Cancel, HazardParams, StreetGraph};
 use std::fmt::Write as _;
@@ -115,12 +117,19 @@ pub struct RunArgs {
     /// Box centre grid in metres (default: the config's routing.box_snap_m).
     #[arg(long)]
     pub box_snap_m: Option<f64>,
+    /// Step a grown box side is rounded up to, metres (0: each pair's own side, as /route).
+    #[arg(long, default_value_t = 0.0)]
+    pub box_side_step_m: f64,
     /// Farthest an OD point may be from the network, metres (default: the config's).
     #[arg(long)]
     pub snap_max_m: Option<f64>,
     /// Sampled betweenness with this many sources instead of exact.
     #[arg(long)]
     pub bc_sources: Option<usize>,
+    /// Estimated betweenness from this percent of the exact computation's source groups
+    /// (about that share of its time; see docs/flows.md for the error).
+    #[arg(long, conflicts_with = "bc_sources", value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub bc_percent: Option<u32>,
     /// Leave out the PNG pictures.
     #[arg(long)]
     pub no_png: bool,
@@ -275,13 +284,18 @@ fn run_flows(a: RunArgs) -> anyhow::Result<()> {
     let opts = FlowOptions {
         box_m: config.routing.box_m,
         box_snap_m: a.box_snap_m.unwrap_or(config.routing.box_snap_m),
+        box_side_step_m: a.box_side_step_m,
         snap_max_m: a.snap_max_m.unwrap_or(config.snap_max_m),
-        bc: match a.bc_sources {
-            Some(k) => BcMode::Sampled {
+        bc: match (a.bc_sources, a.bc_percent) {
+            (Some(k), _) => BcMode::Sampled {
                 sources: k,
                 seed: a.seed,
             },
-            None => BcMode::Exact,
+            (None, Some(100)) | (None, None) => BcMode::Exact,
+            (None, Some(percent)) => BcMode::Estimated {
+                percent,
+                seed: a.seed,
+            },
         },
         group_by_box: !a.no_group,
         shard,
@@ -302,63 +316,79 @@ fn run_flows(a: RunArgs) -> anyhow::Result<()> {
         None => cache,
     };
     let t0 = Instant::now();
-    let run_one =
-        |label: &str, zones: &Zones, params: &HazardParams| -> anyhow::Result<FlowResult> {
-            let bar = progress_bar(label);
-            let t = Instant::now();
-            let last = std::sync::atomic::AtomicUsize::new(0);
-            let r = pool.install(|| {
-                run_flows_until(
-                    &graph,
-                    &cache,
-                    zones,
-                    params,
-                    &pairs,
-                    &opts,
-                    &Cancel::never(),
-                    &|done, total| {
-                        bar.set_length(total as u64);
-                        bar.inc(1);
-                        // The bar only draws on a terminal; logs get a line every 5 %.
-                        let step = (total / 20).max(1);
-                        if bar.is_hidden() && (done % step == 0 || done == total) {
-                            let seen = last.fetch_max(done, std::sync::atomic::Ordering::Relaxed);
-                            if seen < done {
-                                let el = t.elapsed().as_secs_f64();
-                                eprintln!(
-                                    "{label}: {done}/{total} pairs, {el:.0} s elapsed, eta {:.0} s",
-                                    el / done as f64 * (total - done) as f64
-                                );
-                            }
-                        }
-                    },
-                )
-            });
-            bar.finish_and_clear();
-            let r = r?;
-            eprintln!(
-                "{label}: {} pairs ({} routed) in {:.1} s; {} boxes, {} pairs share one",
-                r.totals.pairs,
-                r.totals.routed,
-                t.elapsed().as_secs_f64(),
-                r.sharing.boxes,
-                r.sharing.pairs_sharing
-            );
-            Ok(r)
-        };
-    let result_a = run_one("scenario A", &city.zones, &params)?;
-    let b = if b_params.is_some() || b_zones.is_some() {
-        let zones = b_zones.as_ref().unwrap_or(&city.zones);
-        let p = b_params.clone().unwrap_or_else(|| params.clone());
-        let label = match (&a.compare_zones, &a.compare_column, &a.compare_preset) {
-            (Some(z), _, _) => format!("zones {}", z.display()),
-            (_, Some(c), _) => format!("table1-col{c}"),
-            (_, _, Some(pr)) => pr.clone(),
-            _ => unreachable!("a scenario B was given"),
-        };
-        Some((label, run_one("scenario B", zones, &p)?))
+    let b_label = match (&a.compare_zones, &a.compare_column, &a.compare_preset) {
+        (Some(z), _, _) => Some(format!("zones {}", z.display())),
+        (_, Some(c), _) => Some(format!("table1-col{c}")),
+        (_, _, Some(pr)) => Some(pr.clone()),
+        _ => None,
+    };
+    let b_params = b_label
+        .as_ref()
+        .map(|_| b_params.clone().unwrap_or_else(|| params.clone()));
+    let mut scenarios = vec![FlowScenario {
+        zones: &city.zones,
+        params: &params,
+    }];
+    if let Some(p) = &b_params {
+        scenarios.push(FlowScenario {
+            zones: b_zones.as_ref().unwrap_or(&city.zones),
+            params: p,
+        });
+    }
+    // Both scenarios in one pass: a box's betweenness serves A and B.
+    let label = if scenarios.len() > 1 {
+        "scenarios A and B"
     } else {
-        None
+        "scenario A"
+    };
+    let bar = progress_bar(label);
+    let last = std::sync::atomic::AtomicUsize::new(0);
+    let results = pool.install(|| {
+        run_scenarios_until(
+            &graph,
+            &cache,
+            &scenarios,
+            &pairs,
+            &opts,
+            &Cancel::never(),
+            &|done, total| {
+                bar.set_length(total as u64);
+                bar.inc(1);
+                // The bar only draws on a terminal; logs get a line every 5 %.
+                let step = (total / 20).max(1);
+                if bar.is_hidden() && (done % step == 0 || done == total) {
+                    let seen = last.fetch_max(done, std::sync::atomic::Ordering::Relaxed);
+                    if seen < done {
+                        let el = t0.elapsed().as_secs_f64();
+                        eprintln!(
+                            "{label}: {done}/{total} routes, {el:.0} s elapsed, eta {:.0} s",
+                            el / done as f64 * (total - done) as f64
+                        );
+                    }
+                }
+            },
+        )
+    });
+    bar.finish_and_clear();
+    let mut results = results?.into_iter();
+    let result_a = results.next().context("scenario A's result")?;
+    eprintln!(
+        "scenario A: {} pairs ({} routed) in {:.1} s; {} boxes, {} pairs share one",
+        result_a.totals.pairs,
+        result_a.totals.routed,
+        t0.elapsed().as_secs_f64(),
+        result_a.sharing.boxes,
+        result_a.sharing.pairs_sharing
+    );
+    let b = match (b_label, results.next()) {
+        (Some(l), Some(r)) => {
+            eprintln!(
+                "scenario B ({l}): {} pairs ({} routed)",
+                r.totals.pairs, r.totals.routed
+            );
+            Some((l, r))
+        }
+        _ => None,
     };
     let elapsed = t0.elapsed().as_secs_f64();
     let part = Part {
@@ -548,8 +578,20 @@ fn summary_md(part: &Part, cmp: Option<(&str, &FlowComparison)>, city: &str) -> 
     }
     let _ = writeln!(
         md,
-        "Parameters: HAZ {:?}, PA {}, BC max {}; box {:.0} m on a {:.0} m grid.\n",
-        p.haz, p.pa, p.bc_max, a.meta.options.box_m, a.meta.options.box_snap_m
+        "Parameters: HAZ {:?}, PA {}, BC max {}; box {:.0} m on a {:.0} m grid; betweenness {}.\n",
+        p.haz,
+        p.pa,
+        p.bc_max,
+        a.meta.options.box_m,
+        a.meta.options.box_snap_m,
+        match a.meta.options.bc {
+            BcMode::Exact => "exact".to_string(),
+            BcMode::Sampled { sources, seed } =>
+                format!("sampled from {sources} sources (seed {seed})"),
+            BcMode::Estimated { percent, seed } => {
+                format!("estimated from {percent} % of the source groups (seed {seed})")
+            }
+        }
     );
     let _ = writeln!(
         md,

@@ -22,7 +22,8 @@ use serde_json::Value;
 use shyway_core::flows::export::{comparison_geojson, to_geojson};
 use shyway_core::flows::od::{read_csv, read_geojson, sample_od};
 use shyway_core::flows::{
-    FlowComparison, FlowOptions, FlowResult, OdPair, OdSet, RowError, run_flows_until,
+    FlowComparison, FlowOptions, FlowResult, FlowScenario, OdPair, OdSet, RowError,
+    run_scenarios_until,
 };
 use shyway_core::zones::{ZoneSource, Zones};
 use shyway_core::{BcMode, Cancel, HazardParams, StreetGraph};
@@ -86,6 +87,12 @@ pub struct FlowsBody {
     /// Answer with the result at once (only up to `flows.sync_max_pairs` pairs).
     #[serde(default)]
     pub wait: Option<bool>,
+    /// Betweenness estimated from this percent of the exact computation's source groups
+    /// (1-100; default 100, exact): about that share of the time, routes a little
+    /// different (docs/flows.md measures how much).
+    #[serde(default)]
+    #[schema(minimum = 1, maximum = 100)]
+    pub bc_percent: Option<u32>,
     /// Hazard hyperparameters of scenario A.
     #[serde(flatten)]
     pub hazard: HazardQuery,
@@ -254,6 +261,18 @@ impl Batch {
                 pairs.len()
             )));
         }
+        let bc = match body.bc_percent {
+            None | Some(100) => BcMode::Exact,
+            Some(p @ 1..=99) => BcMode::Estimated {
+                percent: p,
+                seed: 1,
+            },
+            Some(p) => {
+                return Err(AppError::InvalidValue(format!(
+                    "bc_percent must be a whole number in [1, 100], got {p}"
+                )));
+            }
+        };
         let routing = &state.config().routing;
         Ok((
             Batch {
@@ -265,8 +284,9 @@ impl Batch {
                 options: FlowOptions {
                     box_m: routing.box_m,
                     box_snap_m: routing.box_snap_m,
+                    box_side_step_m: 0.0,
                     snap_max_m: state.config().snap_max_m,
-                    bc: BcMode::Exact,
+                    bc,
                     group_by_box: true,
                     shard: None,
                     growth: routing.growth(),
@@ -294,27 +314,35 @@ impl Batch {
             .thread_name(|i| format!("flows-{i}"))
             .build()
             .map_err(|e| AppError::Internal(format!("flows thread pool: {e}")))?;
-        let n = self.pairs.len() as u64;
-        let run_one = |s: &Scenario, offset: u64| {
-            pool.install(|| {
-                run_flows_until(
+        let mut scenarios = vec![FlowScenario {
+            zones: &self.a.zones,
+            params: &self.a.params,
+        }];
+        if let Some(b) = &self.b {
+            scenarios.push(FlowScenario {
+                zones: &b.zones,
+                params: &b.params,
+            });
+        }
+        // One pass for A and B: each box's betweenness serves both.
+        let mut results = pool
+            .install(|| {
+                run_scenarios_until(
                     &self.graph,
                     state.bc_cache(),
-                    &s.zones,
-                    &s.params,
+                    &scenarios,
                     &self.pairs,
                     &self.options,
                     cancel,
-                    &|done, _| progress(offset + done as u64, total),
+                    &|done, _| progress(done as u64, total),
                 )
             })
-            .map_err(flow_error)
-        };
-        let a = run_one(&self.a, 0)?;
-        let b = match &self.b {
-            None => None,
-            Some(s) => Some(run_one(s, n)?),
-        };
+            .map_err(flow_error)?
+            .into_iter();
+        let a = results
+            .next()
+            .ok_or_else(|| AppError::Internal("flows: no result for scenario A".into()))?;
+        let b = results.next();
         let zb = self
             .b
             .as_ref()
@@ -476,15 +504,23 @@ pub async fn post_flows(
     let value: Value = serde_json::from_slice(&bytes)
         .map_err(|e| AppError::InvalidQuery(format!("malformed JSON: {e}")))?;
     let mut p = Params::from_json(value)?;
-    let keys: Vec<String> = ["od", "sample", "profile", "zones", "compare", "wait"]
-        .into_iter()
-        .map(String::from)
-        .chain(
-            <HazardQuery as utoipa::IntoParams>::into_params(|| None)
-                .into_iter()
-                .map(|p| p.name),
-        )
-        .collect();
+    let keys: Vec<String> = [
+        "od",
+        "sample",
+        "profile",
+        "zones",
+        "compare",
+        "wait",
+        "bc_percent",
+    ]
+    .into_iter()
+    .map(String::from)
+    .chain(
+        <HazardQuery as utoipa::IntoParams>::into_params(|| None)
+            .into_iter()
+            .map(|p| p.name),
+    )
+    .collect();
     let body: FlowsBody = p.typed_keys(keys.iter().map(String::as_str))?;
     p.finish()?;
     let (batch, wait) = Batch::parse(&state, body)?;
