@@ -12,7 +12,11 @@
 //! * `scenario N L W BIDIR`: the corridor scenario as JSON (for the JuPedSim script);
 //!   `fd-scenario RHO`: the fundamental-diagram corridor at density RHO;
 //!   `bottleneck-scenario B`: the bottleneck with a B m exit.
-//! * `bottleneck [--anisotropy LAMBDA]`: specific flow through 0.8, 1.0 and 1.2 m exits.
+//! * `bottleneck [--anisotropy LAMBDA] [--radius R] [--no-friction] [--seed S] [--validation [--gate]]`:
+//!   specific flow through 0.8, 1.0 and 1.2 m exits of [`shyway_sim::presets::bottleneck`]
+//!   (the study model), or with `--validation` of
+//!   [`shyway_sim::presets::bottleneck_validation`] (shoulder-width bodies, no friction; with
+//!   `--gate` steering to the nearest point of the exit), with the other options on top.
 //!
 //! `cargo run -p shyway-sim --release --example corridor -- fd|bench [N] [T]`
 
@@ -49,6 +53,13 @@ pub fn fd_point(rho: f64, seed: u64, v0_sd: f64, anisotropy: Option<f64>) -> (f6
     let density = count as f64 / samples as f64 / ((x1 - x0) * w);
     let speed = if count > 0 { vsum / count as f64 } else { 0.0 };
     (density, speed, density * speed)
+}
+
+/// Override the pedestrian kind's body radius in `s`.
+fn set_pedestrian_radius(s: &mut shyway_sim::Scenario, r: f64) {
+    let mut t = shyway_sim::builtin_types()["pedestrian"].clone();
+    t.radius = r;
+    s.types.insert("pedestrian".into(), t);
 }
 
 /// `--anisotropy LAMBDA` on the command line.
@@ -94,9 +105,31 @@ fn main() {
             println!("{}", serde_json::to_string(&s).expect("json"));
         }
         Some("bottleneck") => {
+            let val = |name: &str| {
+                args.iter()
+                    .position(|a| a == name)
+                    .and_then(|k| args.get(k + 1))
+                    .and_then(|a| a.parse::<f64>().ok())
+            };
+            let seed = val("--seed").map_or(1, |v| v as u64);
             for b in [0.8, 1.0, 1.2] {
-                let mut s = shyway_sim::presets::bottleneck(150, b, 1, Model::Paper);
+                let mut s = if args.iter().any(|a| a == "--validation") {
+                    shyway_sim::presets::bottleneck_validation(
+                        150,
+                        b,
+                        seed,
+                        args.iter().any(|a| a == "--gate"),
+                    )
+                } else {
+                    shyway_sim::presets::bottleneck(150, b, seed, Model::Paper)
+                };
                 s.anisotropy = anisotropy_arg(&args);
+                if let Some(r) = val("--radius") {
+                    set_pedestrian_radius(&mut s, r);
+                }
+                if args.iter().any(|a| a == "--no-friction") {
+                    s.body_friction = Some(false);
+                }
                 let out = shyway_sim::run(&s, &Limits::unlimited()).expect("run");
                 let mut t: Vec<f64> = out
                     .metrics

@@ -114,6 +114,23 @@ pub mod paper {
     /// the force on j from i is exactly the negative.
     #[inline]
     pub fn contact(p_i: V2, v_i: V2, r_i: f64, p_j: V2, v_j: V2, r_j: f64, n_tie: V2) -> V2 {
+        contact_with(p_i, v_i, r_i, p_j, v_j, r_j, n_tie, FRICTION_KAPPA)
+    }
+
+    /// [`contact`] with the sliding friction constant `kappa`, kg/(m s) (0: no friction, see
+    /// `Scenario::body_friction`).
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn contact_with(
+        p_i: V2,
+        v_i: V2,
+        r_i: f64,
+        p_j: V2,
+        v_j: V2,
+        r_j: f64,
+        n_tie: V2,
+        kappa: f64,
+    ) -> V2 {
         let (n, d) = normalize(sub(p_i, p_j));
         let g = r_i + r_j - d;
         if g <= 0.0 {
@@ -123,7 +140,7 @@ pub mod paper {
         let t = [-n[1], n[0]];
         let dvt = dot(sub(v_j, v_i), t);
         let a = BODY_K * g / MASS_KG;
-        let b = FRICTION_KAPPA * g * dvt / MASS_KG;
+        let b = kappa * g * dvt / MASS_KG;
         [a * n[0] + b * t[0], a * n[1] + b * t[1]]
     }
 
@@ -133,6 +150,12 @@ pub mod paper {
     /// direction).
     #[inline]
     pub fn wall_contact(p: V2, v: V2, r: f64, q: V2) -> V2 {
+        wall_contact_with(p, v, r, q, FRICTION_KAPPA)
+    }
+
+    /// [`wall_contact`] with the sliding friction constant `kappa`, kg/(m s).
+    #[inline]
+    pub fn wall_contact_with(p: V2, v: V2, r: f64, q: V2, kappa: f64) -> V2 {
         let (n, d) = normalize(sub(p, q));
         let g = r - d;
         if g <= 0.0 || d == 0.0 {
@@ -141,7 +164,7 @@ pub mod paper {
         let t = [-n[1], n[0]];
         let vt = dot(v, t);
         let a = BODY_K * g / MASS_KG;
-        let b = -FRICTION_KAPPA * g * vt / MASS_KG;
+        let b = -kappa * g * vt / MASS_KG;
         [a * n[0] + b * t[0], a * n[1] + b * t[1]]
     }
 
@@ -154,9 +177,14 @@ pub mod paper {
     /// Eq. (6) with field-of-view weight: force on i from j. `r_ij = p_i - p_j`, `speed_j = |v_j|`,
     /// `e_j` / `e_i` desired directions.
     pub fn ped_repulsion(r_ij: V2, speed_j: f64, e_j: V2, e_i: V2) -> V2 {
+        ped_repulsion_pre(r_ij, norm(r_ij), speed_j, e_j, e_i)
+    }
+
+    /// [`ped_repulsion`] with `nr = |r_ij|` already computed.
+    #[inline]
+    pub(crate) fn ped_repulsion_pre(r_ij: V2, nr: f64, speed_j: f64, e_j: V2, e_i: V2) -> V2 {
         let s = speed_j * PED_STEP_S;
         let y = sub(r_ij, scale(e_j, s));
-        let nr = norm(r_ij);
         let ny = norm(y);
         if nr == 0.0 {
             return [0.0, 0.0];
@@ -312,9 +340,26 @@ pub(crate) fn social_core_skip(
     tie: crate::geom::V2,
 ) -> crate::geom::V2 {
     use crate::geom::normalize;
-    use pysf::{GAMMA, LAMBDA, N, N_PRIME};
-    // pysocialforce: pos_diff = p_i - p_j, vel_diff = -(v_i - v_j)
+    // pysocialforce: pos_diff = p_i - p_j
     let (dd, dl) = normalize([p_i[0] - p_j[0], p_i[1] - p_j[1]]);
+    social_core_pre(dd, dl, v_i, v_j, wrap, skip, tie)
+}
+
+/// [`social_core_skip`] with `p_i - p_j` already normalised: `(dd, dl)` =
+/// `normalize(p_i - p_j)` (bit for bit the same result).
+#[inline]
+pub(crate) fn social_core_pre(
+    dd: crate::geom::V2,
+    dl: f64,
+    v_i: crate::geom::V2,
+    v_j: crate::geom::V2,
+    wrap: bool,
+    skip: f64,
+    tie: crate::geom::V2,
+) -> crate::geom::V2 {
+    use crate::geom::normalize;
+    use pysf::{GAMMA, LAMBDA, N, N_PRIME};
+    // pysocialforce: vel_diff = -(v_i - v_j)
     let vd = [-(v_i[0] - v_j[0]), -(v_i[1] - v_j[1])]; // -1.0 * x == -x exactly
     let iv = [LAMBDA * vd[0] + dd[0], LAMBDA * vd[1] + dd[1]];
     let (it, il) = normalize(iv);
@@ -649,6 +694,20 @@ mod tests {
             [1.0, 0.0],
         );
         assert!(close(f, [30.0, 60.0], 1e-9), "{f:?}");
+        // without friction (`body_friction: false`) only the compression remains
+        let f0 = paper::contact_with(
+            [0.58, 0.0],
+            [0.0, 0.0],
+            0.3,
+            [0.0, 0.0],
+            [0.0, 1.0],
+            0.3,
+            [1.0, 0.0],
+            0.0,
+        );
+        assert!(close(f0, [30.0, 0.0], 1e-9), "{f0:?}");
+        let w0 = paper::wall_contact_with([0.0, 0.29], [1.0, 0.0], 0.3, [0.0, 0.0], 0.0);
+        assert!(close(w0, [0.0, 15.0], 1e-9), "{w0:?}");
         let g = paper::contact(
             [0.0, 0.0],
             [0.0, 1.0],

@@ -47,6 +47,9 @@ pub struct Outcome {
     pub metrics: Metrics,
     /// Whether trajectories were recorded.
     pub recorded: bool,
+    /// Sliding friction constant of the `paper` model's body contact, kg/(m s) (0 when the
+    /// scenario turned it off with `body_friction: false`).
+    pub friction_kappa: f64,
     /// Time steps computed.
     pub steps: u64,
 }
@@ -94,7 +97,7 @@ impl Outcome {
                 json!({
                     "model": "helbing_farkas_vicsek_2000",
                     "body_k_kg_per_s2": paper::BODY_K,
-                    "friction_kappa_kg_per_m_s": paper::FRICTION_KAPPA,
+                    "friction_kappa_kg_per_m_s": self.friction_kappa,
                     "mass_kg": paper::MASS_KG,
                     "substep_s": self.dt / nsub,
                     "project_above_m": paper::PROJECT_ABOVE_M,

@@ -455,6 +455,7 @@ pub fn build_place_scene(spec: &PlaceSceneSpec) -> Result<PlaceScene, PlaceScene
                 tau: None,
                 desired_speed: None,
                 waypoints,
+                gate: None,
             });
             arrivals.push(Arrival {
                 from: f.from,

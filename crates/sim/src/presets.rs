@@ -79,6 +79,7 @@ fn agent(kind: &str, p: V2, g: V2, group: Option<u32>) -> AgentSpec {
         tau: None,
         desired_speed: None,
         waypoints: Vec::new(),
+        gate: None,
     }
 }
 
@@ -250,6 +251,7 @@ pub fn build_with(name: &str, pmd_type: &str, o: &PresetOptions) -> Result<Scena
         stop_when_arrived: None,
         noise: 0.0,
         anisotropy: None,
+        body_friction: None,
     })
 }
 
@@ -281,6 +283,7 @@ pub fn crowd(n: usize, seed: u64, model: Model) -> Scenario {
             tau: None,
             desired_speed: None,
             waypoints: Vec::new(),
+            gate: None,
         });
     }
     let mut s =
@@ -437,6 +440,33 @@ pub fn bottleneck(n: usize, exit_width: f64, seed: u64, model: Model) -> Scenari
         depth_m: 1.0,
     });
     s.max_time_s = Some(200.0);
+    s
+}
+
+/// Pedestrian body radius of the bottleneck validation, m: half the shoulder breadth of an
+/// adult, 0.46 m (Weidmann 1993's body ellipse 0.46 m x 0.28 m; Fruin 1971: 0.457 m). Through a
+/// gap a body has to fit its shoulders; the built-in pedestrian's 0.3 m disc (0.28 m^2) is
+/// 2.5 times the area of that ellipse (0.10 m^2) and makes a 0.8 m exit 1.33 bodies wide.
+pub const SHOULDER_RADIUS_M: f64 = 0.23;
+
+/// [`bottleneck`] as the validation runs it (`docs/simulation-validation.md`, "Validation:
+/// bottleneck flow"): the `paper` model with pedestrians of radius [`SHOULDER_RADIUS_M`] and
+/// without the body contact's sliding friction (`body_friction: false`); everything else as
+/// in the study's model (no anisotropy). With `gate` every agent steers to the nearest point of
+/// the exit line until it has passed it (`AgentSpec::gate`) instead of to the waypoint in the
+/// middle of the passage.
+pub fn bottleneck_validation(n: usize, exit_width: f64, seed: u64, gate: bool) -> Scenario {
+    let mut s = bottleneck(n, exit_width, seed, Model::Paper);
+    let mut t = builtin_types()["pedestrian"].clone();
+    t.radius = SHOULDER_RADIUS_M;
+    s.types.insert("pedestrian".into(), t);
+    s.body_friction = Some(false);
+    if gate {
+        let h = exit_width / 2.0;
+        for a in &mut s.agents {
+            a.gate = Some([0.0, -h, 0.0, h]);
+        }
+    }
     s
 }
 

@@ -108,6 +108,14 @@ pub struct AgentSpec {
     /// that swaps the goal column.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub waypoints: Vec<V2>,
+    /// A line `[x1, y1, x2, y2]` (an exit, a door) the agent passes before its waypoints and
+    /// goal; `paper` model only (`pysocialforce` ignores it). Until a step of the agent crosses
+    /// the line, its target is the nearest point of the line shortened by the agent's body
+    /// radius at both ends (its midpoint when shorter than the body), i.e. it walks the
+    /// shortest way through the opening instead of towards one fixed point; afterwards it
+    /// heads for its waypoints and goal. Waypoints are not consumed before the gate is passed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gate: Option<[f64; 4]>,
 }
 
 /// An agent moves on to its next waypoint when closer than this, m.
@@ -218,6 +226,14 @@ pub struct Scenario {
     /// `pysocialforce`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub anisotropy: Option<f64>,
+    /// Whether the `paper` model's body contact has Helbing, Farkas & Vicsek's sliding friction
+    /// `kappa g dv_t` (default, absent: yes, as in the study's presets). `false` keeps the
+    /// compression force and the overlap projection and drops the friction, between bodies and
+    /// with walls: the option the bottleneck validation uses (`docs/simulation-validation.md`,
+    /// where the friction makes every crowd at an exit of 0.8 m arch and clog). Ignored by
+    /// `pysocialforce`, which has no body force.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body_friction: Option<bool>,
 }
 
 /// Bounds on a request, for a server.
@@ -396,6 +412,16 @@ impl Scenario {
                     field: format!("agents[{i}].waypoints"),
                     reason: "at most 1000 waypoints".into(),
                 });
+            }
+            if let Some(g) = a.gate {
+                let field = || format!("agents[{i}].gate");
+                finite(field, &g)?;
+                if g.iter().any(|c| c.abs() > MAX_COORD_M) {
+                    return Err(SimError::OutOfRange {
+                        field: field(),
+                        reason: format!("coordinates must be within +-{MAX_COORD_M} m"),
+                    });
+                }
             }
             for (w, p) in a.waypoints.iter().enumerate() {
                 finite(|| format!("agents[{i}].waypoints[{w}]"), p)?;

@@ -8,7 +8,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::forces::{SKIP_EXACT, SKIP_GRID, paper, pysf, social_core_skip};
+use crate::forces::{SKIP_EXACT, SKIP_GRID, paper, pysf, social_core_pre};
 use crate::geom::{V2, add, crossing, dot, nearest_on_segment, norm, normalize, scale, sub};
 use crate::grid::{Grid, SegmentIndex};
 use crate::metrics::{Acc, PairMin, RunFacts};
@@ -16,6 +16,15 @@ use crate::outcome::{AgentTrack, Outcome};
 use crate::scenario::{Limits, Model, Resolved, Scenario, Section, WAYPOINT_RADIUS_M};
 use crate::types::Factors;
 use crate::{MAX_KINDS, Result, SimError};
+
+/// Grid mode skips the pedestrian potential (eq. 6) of a source whose ellipse semi-minor axis
+/// `b` is at least this, m: there `|f| <= 2 (V0 / sigma) (1/2 + s / (4 b)) e^(-b / sigma)`
+/// (`L / (4 b) <= 1/2 + s / (4 b)`, `|grad| <= 2`, field-of-view weight <= 1), which for
+/// `s <= b` is at most `10.5 e^(-b / 0.3)`, below `e^-SKIP_GRID` (1e-6 m/s^2, the grid mode's
+/// tolerance for the social force too) once `b >= 0.3 (13.8 + ln 10.5) = 4.85 m`. The test
+/// uses the lower bound `b >= sqrt(d (d - s))` (triangle inequality `|r - s e| >= d - s`),
+/// `d` the centre distance and `s = |v_j| dt_p`.
+const PED_SKIP_B_GRID: f64 = 4.85;
 
 /// Below this many agents in the scene the force pass runs on one thread.
 const PAR_MIN_AGENTS: usize = 256;
@@ -64,6 +73,9 @@ pub struct Simulation {
     final_goal: Vec<V2>,
     waypoints: Vec<Vec<V2>>,
     wp_idx: Vec<usize>,
+    /// The gate each agent still has to pass (`AgentSpec::gate`, paper model; `None` once
+    /// passed).
+    gates: Vec<Option<[f64; 4]>>,
     tau: Vec<f64>,
     v0: Vec<f64>,
     vmax: Vec<f64>,
@@ -82,6 +94,8 @@ pub struct Simulation {
     noise: f64,
     /// Helbing-Johansson anisotropy of the paper model's agent-agent forces (off when `None`).
     anisotropy: Option<f64>,
+    /// Sliding friction constant of the body contact, kg/(m s) (0 with `body_friction: false`).
+    kappa: f64,
     section: Option<Section>,
     record: bool,
     tracks: Vec<Vec<V2>>,
@@ -159,7 +173,7 @@ impl Simulation {
         let max_r = radius.iter().cloned().fold(0.0, f64::max);
         let max_vmax = vmax.iter().cloned().fold(0.0, f64::max);
         let contact_walls = SegmentIndex::build(&r.obstacles, max_r + max_vmax * r.dt + 1e-9);
-        Ok(Simulation {
+        let mut sim = Simulation {
             contact_walls,
             max_r,
             max_vmax,
@@ -175,6 +189,11 @@ impl Simulation {
             final_goal: s.agents.iter().map(|a| a.goal).collect(),
             waypoints: s.agents.iter().map(|a| a.waypoints.clone()).collect(),
             wp_idx: vec![0; n],
+            gates: s
+                .agents
+                .iter()
+                .map(|a| a.gate.filter(|_| s.model == Model::Paper))
+                .collect(),
             pos,
             tau,
             v0,
@@ -192,6 +211,11 @@ impl Simulation {
             rng: ChaCha8Rng::seed_from_u64(s.seed),
             noise: s.noise,
             anisotropy: s.anisotropy,
+            kappa: if s.body_friction == Some(false) {
+                0.0
+            } else {
+                paper::FRICTION_KAPPA
+            },
             section: s.section,
             record: true,
             acc: Acc::new(n),
@@ -203,7 +227,31 @@ impl Simulation {
             kind_names: r.kind_names.clone(),
             kind_of: r.kind_idx.clone(),
             r,
-        })
+        };
+        for i in 0..n {
+            if let Some(t) = sim.gate_target(i) {
+                sim.goal[i] = t;
+            }
+        }
+        Ok(sim)
+    }
+
+    /// The target of agent `i` while it has a gate to pass: the nearest point of the gate line
+    /// shortened by the agent's radius at both ends (the midpoint when the line is shorter than
+    /// the body).
+    fn gate_target(&self, i: usize) -> Option<V2> {
+        let g = self.gates[i]?;
+        let (a, b) = ([g[0], g[1]], [g[2], g[3]]);
+        let (u, l) = normalize(sub(b, a));
+        let r = self.radius[i];
+        if l <= 2.0 * r {
+            return Some(scale(add(a, b), 0.5));
+        }
+        Some(nearest_on_segment(
+            self.pos[i],
+            add(a, scale(u, r)),
+            sub(b, scale(u, r)),
+        ))
     }
 
     /// Turn trajectory recording off (benchmarks); metrics are still gathered.
@@ -239,6 +287,10 @@ impl Simulation {
     fn check_arrivals(&mut self) {
         let t = self.time();
         for i in 0..self.n {
+            if let Some(t) = self.gate_target(i) {
+                self.goal[i] = t; // the gate comes first: no waypoint, no arrival before it
+                continue;
+            }
             let wps = &self.waypoints[i];
             while self.wp_idx[i] < wps.len()
                 && norm(sub(wps[self.wp_idx[i]], self.pos[i])) < WAYPOINT_RADIUS_M
@@ -326,6 +378,15 @@ impl Simulation {
             }
             if moving {
                 self.acc.spacing.add(norm(sub(p1, p0)));
+            }
+            if let Some(g) = self.gates[i]
+                && crossing(p0, p1, [g[0], g[1]], [g[2], g[3]]).is_some()
+            {
+                self.gates[i] = None;
+                self.goal[i] = self.waypoints[i]
+                    .get(self.wp_idx[i])
+                    .copied()
+                    .unwrap_or(self.final_goal[i]);
             }
             if let Some(sec) = section
                 && self.acc.pass_time[i].is_none()
@@ -428,7 +489,7 @@ impl Simulation {
             }
             for &(ka, kb) in &pairs {
                 let (i, j) = (members[ka], members[kb]);
-                let c = paper::contact(
+                let c = paper::contact_with(
                     x[ka],
                     v[ka],
                     self.radius[i],
@@ -436,6 +497,7 @@ impl Simulation {
                     v[kb],
                     self.radius[j],
                     self.tie_direction(i, j),
+                    self.kappa,
                 );
                 a[ka] = add(a[ka], c);
                 a[kb] = sub(a[kb], c);
@@ -444,7 +506,8 @@ impl Simulation {
                 let k = slot[i as usize] as usize;
                 let sg = self.scenario_obstacles[w as usize];
                 let q = nearest_on_segment(x[k], [sg[0], sg[1]], [sg[2], sg[3]]);
-                let c = paper::wall_contact(x[k], v[k], self.radius[i as usize], q);
+                let c =
+                    paper::wall_contact_with(x[k], v[k], self.radius[i as usize], q, self.kappa);
                 a[k] = add(a[k], c);
             }
             for (k, &i) in members.iter().enumerate() {
@@ -641,6 +704,12 @@ impl Simulation {
             } else {
                 [0.0; 2]
             };
+            // normalize(d), sharing the square root above (the same arithmetic)
+            let dd = if dist == 0.0 {
+                [0.0, 0.0]
+            } else {
+                [d[0] / dist, d[1] / dist]
+            };
             if paper_model {
                 // Helbing & Johansson 2009: w = lambda + (1 - lambda) (1 + cos phi) / 2, phi the
                 // angle between e_i and the direction to j (-d / dist)
@@ -648,14 +717,23 @@ impl Simulation {
                     Some(l) if dist > 0.0 => l + (1.0 - l) * (1.0 - dot(d, e_i) / dist) / 2.0,
                     _ => 1.0,
                 };
-                let s = social_core_skip(p_i, v_i, p_j, nb.v, true, skip, tie);
+                let s = social_core_pre(dd, dist, v_i, nb.v, true, skip, tie);
                 soc[0] += w * s[0];
                 soc[1] += w * s[1];
-                let r = paper::ped_repulsion(d, nb.speed, nb.e, e_i);
-                rep[0] += w * r[0];
-                rep[1] += w * r[1];
+                // grid mode: skip the pedestrian potential where it is provably below
+                // e^-SKIP_GRID (see PED_SKIP_B_GRID)
+                let sj = nb.speed * paper::PED_STEP_S;
+                let far = grid.is_some()
+                    && sj <= PED_SKIP_B_GRID
+                    && dist > sj
+                    && dist * (dist - sj) > PED_SKIP_B_GRID * PED_SKIP_B_GRID;
+                if !far {
+                    let r = paper::ped_repulsion_pre(d, dist, nb.speed, nb.e, e_i);
+                    rep[0] += w * r[0];
+                    rep[1] += w * r[1];
+                }
             } else {
-                let s = social_core_skip(p_i, v_i, p_j, nb.v, false, skip, tie);
+                let s = social_core_pre(dd, dist, v_i, nb.v, false, skip, tie);
                 soc[0] += s[0];
                 soc[1] += s[1];
             }
@@ -683,16 +761,20 @@ impl Simulation {
                 let r_i = self.radius[i];
                 let mut wall = [0.0f64; 2];
                 let mut best: Option<(f64, V2)> = None;
-                for &s in index.near(p_i) {
+                let near = index.near(p_i);
+                for (k, &s) in near.iter().enumerate() {
                     let s = segs[s as usize];
                     let q = nearest_on_segment(p_i, [s[0], s[1]], [s[2], s[3]]);
-                    let w = paper::wall(p_i, q, r_i);
-                    wall[0] += w[0];
-                    wall[1] += w[1];
                     let d = norm(sub(p_i, q));
                     if best.is_none_or(|(bd, _)| d < bd) {
                         best = Some((d, q));
                     }
+                    if joint_counted_elsewhere(p_i, q, s, k, near, segs) {
+                        continue;
+                    }
+                    let w = paper::wall(p_i, q, r_i);
+                    wall[0] += w[0];
+                    wall[1] += w[1];
                 }
                 let obst = best.map_or([0.0; 2], |(_, q)| paper::obstacle(p_i, q, r_i));
                 let goal = paper::goal(p_i, v_i, self.goal[i], self.v0[i], self.tau[i]);
@@ -952,9 +1034,54 @@ impl Simulation {
             cutoff_m: self.r.cutoff,
             metrics,
             recorded: self.record,
+            friction_kappa: self.kappa,
             steps,
         }
     }
+}
+
+/// Points closer than this are the same wall joint, m (nearest points computed from different
+/// segments differ by rounding only).
+const JOINT_EPS_M: f64 = 1e-9;
+
+/// Whether the wall force of segment `s` (the `k`-th of `near`), whose nearest point to `p` is
+/// `q`, is already represented by another segment of the same polyline. Eq. (5) is one force per
+/// boundary, from the nearest point of the boundary; summing it over segments counted a joint
+/// twice, where two segments meet and `q` is their common endpoint: at a convex corner (a door
+/// jamb) both segments' nearest point is the corner, and in front of a wall that continues
+/// through a joint (a split wall, a jamb seen from the room) the joint's force came on top of the
+/// wall's own. So a nearest point at an endpoint shared with another near segment is skipped
+/// when that segment's nearest point is an interior point (it covers the boundary there), or
+/// the same joint and that segment comes first in `near` (the joint counts once).
+fn joint_counted_elsewhere(
+    p: V2,
+    q: V2,
+    s: [f64; 4],
+    k: usize,
+    near: &[u32],
+    segs: &[[f64; 4]],
+) -> bool {
+    let at = |a: V2, b: V2| norm(sub(a, b)) < JOINT_EPS_M;
+    let (a, b) = ([s[0], s[1]], [s[2], s[3]]);
+    if !(at(q, a) || at(q, b)) {
+        return false; // interior nearest point: the segment's own
+    }
+    near.iter().enumerate().any(|(m, &o)| {
+        if m == k {
+            return false;
+        }
+        let o = segs[o as usize];
+        let (oa, ob) = ([o[0], o[1]], [o[2], o[3]]);
+        if !(at(q, oa) || at(q, ob)) {
+            return false; // does not meet s at q
+        }
+        let oq = nearest_on_segment(p, oa, ob);
+        if at(oq, q) {
+            m < k // the same joint: counted by the first segment
+        } else {
+            !(at(oq, oa) || at(oq, ob)) // the other covers the boundary here with its interior
+        }
+    })
 }
 
 fn gauss_pair(rng: &mut ChaCha8Rng) -> (f64, f64) {

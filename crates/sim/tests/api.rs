@@ -214,3 +214,30 @@ proptest! {
         prop_assert!(serde_json::to_string(&g).is_ok());
     }
 }
+
+/// `AgentSpec::gate`: the agent walks through the gate line (here off its straight path, in a
+/// wall whose other opening is on that path), then on to its goal.
+#[test]
+fn an_agent_passes_its_gate_first() {
+    let s: Scenario = serde_json::from_str(
+        r#"{"agents": [{"position": [-5, 0], "velocity": [1.3, 0], "goal": [5, 0],
+            "gate": [0, 3, 0, 4]}],
+        "obstacles": [[0, -10, 0, -1], [0, 1, 0, 3], [0, 4, 0, 10]], "max_time_s": 60}"#,
+    )
+    .unwrap();
+    let out = run(&s, &Limits::default()).unwrap();
+    let a = &out.agents[0];
+    assert!(a.arrival_s.is_some(), "never arrived");
+    let k = a.samples.iter().position(|p| p[0] > 0.0).unwrap();
+    let (p, q) = (a.samples[k - 1], a.samples[k]);
+    let y = p[1] + (q[1] - p[1]) * (0.0 - p[0]) / (q[0] - p[0]);
+    assert!(
+        (3.0..=4.0).contains(&y),
+        "crossed x = 0 at y = {y}, not in the gate"
+    );
+    // without the gate it takes the straight way through the other opening
+    let mut t = s.clone();
+    t.agents[0].gate = None;
+    let b = &run(&t, &Limits::default()).unwrap().agents[0];
+    assert!(b.samples.iter().all(|p| p[1].abs() < 1.0));
+}

@@ -168,3 +168,43 @@ fn free_flow_speed_is_weidmanns() {
         "speed {v} m/s at {rho} / m^2, Weidmann {expect}"
     );
 }
+
+/// Force on one pedestrian at rest at `p` (goal far to the east) among `walls`.
+fn wall_force(p: [f64; 2], walls: Vec<[f64; 4]>) -> [f64; 2] {
+    let mut s = corridor(1, 10.0, 10.0, 1, false, Model::Paper);
+    s.agents[0].position = p;
+    s.agents[0].velocity = [0.0, 0.0];
+    s.agents[0].goal = [50.0, p[1]];
+    s.obstacles = walls;
+    let mut sim = shyway_sim::Simulation::new(&s, &Limits::unlimited()).unwrap();
+    sim.forces()[0]
+}
+
+/// Eq. (5) is one force per boundary: a wall split into two segments, or a door jamb (a wall
+/// and the passage wall meeting at a corner), pushes like one boundary, not twice at the joint.
+#[test]
+fn a_wall_joint_counts_once() {
+    let close = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9;
+    // straight wall x = 0, split at y = 0: the same force as unsplit, in front of the joint
+    // and beside it
+    for p in [[-0.5, 0.0], [-0.5, 0.2], [-0.4, -1.0]] {
+        let one = wall_force(p, vec![[0.0, -4.0, 0.0, 4.0]]);
+        let two = wall_force(p, vec![[0.0, -4.0, 0.0, 0.0], [0.0, 0.0, 0.0, 4.0]]);
+        assert!(close(one, two), "{p:?}: {one:?} vs {two:?}");
+    }
+    // a jamb: wall x = 0 below y = -0.4 and a passage wall y = -0.4 for x in [0, 2]; in front
+    // of the opening both segments' nearest point is the corner, counted once
+    let jamb = vec![[0.0, -4.0, 0.0, -0.4], [0.0, -0.4, 2.0, -0.4]];
+    for p in [[-0.3, 0.0], [-0.2, -0.1]] {
+        let l = wall_force(p, jamb.clone());
+        let corner = wall_force(p, vec![[0.0, -4.0, 0.0, -0.4]]);
+        assert!(close(l, corner), "{p:?}: {l:?} vs {corner:?}");
+    }
+    // in the passage the passage wall acts alone, in front of the wall the wall alone
+    let l = wall_force([0.5, -0.1], jamb.clone());
+    let passage = wall_force([0.5, -0.1], vec![[0.0, -0.4, 2.0, -0.4]]);
+    assert!(close(l, passage), "{l:?} vs {passage:?}");
+    let l = wall_force([-0.5, -1.0], jamb.clone());
+    let wall = wall_force([-0.5, -1.0], vec![[0.0, -4.0, 0.0, -0.4]]);
+    assert!(close(l, wall), "{l:?} vs {wall:?}");
+}

@@ -150,6 +150,7 @@ fn random_crowd(n: usize, seed: u64, groups: bool) -> Scenario {
             tau: None,
             desired_speed: None,
             waypoints: Vec::new(),
+            gate: None,
         });
     }
     let mut s: Scenario = serde_json::from_str(r#"{"agents": []}"#).unwrap();

@@ -68,3 +68,56 @@ fn study_model_does_not_slow_down_with_density() {
     let (d, v) = fd_point(1.5, None);
     assert!(v > weidmann(d) + 0.25, "rho {d:.3}: speed {v:.3} m/s");
 }
+
+/// Specific flow through the exit of `presets::bottleneck_validation` (1/(m s)): crossings of
+/// the exit line within the preset's 200 s, without the first and last 10 %, exactly as
+/// `examples/corridor.rs bottleneck --validation`.
+fn bottleneck_flow(width: f64, seed: u64) -> f64 {
+    let s = shyway_sim::presets::bottleneck_validation(150, width, seed, false);
+    let out = run(&s, &Limits::unlimited()).expect("run");
+    let mut t: Vec<f64> = out
+        .metrics
+        .per_agent
+        .iter()
+        .filter_map(|a| a.pass_time_s)
+        .collect();
+    t.sort_by(f64::total_cmp);
+    assert!(
+        t.len() >= 100,
+        "width {width} seed {seed}: only {} crossed",
+        t.len()
+    );
+    let (a, z) = (t.len() / 10, t.len() - t.len() / 10 - 1);
+    (z - a) as f64 / (t[z] - t[a]) / width
+}
+
+/// Bottleneck flow against Seyfried et al. 2009 and Liddle et al. 2011: specific flows of about
+/// 1.6-2.0 / (m s) for 0.8-1.2 m wide bottlenecks. The mean over seeds 1-3 must lie within
+/// 0.1 / (m s) of that band, [1.5, 2.1]. Single runs are chaotic: force changes of 1e-6 m/s^2
+/// move a single 0.8 m run by up to 0.1, and seeds 1-6 give 1.49-1.67 at 0.8 m, 1.76-1.84 at
+/// 1.0 m and 1.85-1.90 at 1.2 m (docs/simulation-validation.md); the mean of seeds 1-3 is
+/// 1.57 / 1.83 / 1.86. The nine runs go on parallel threads.
+/// (Debug print with `--nocapture`.)
+#[test]
+fn bottleneck_flow_is_the_published_one() {
+    let runs: Vec<(f64, u64)> = [0.8, 1.0, 1.2]
+        .iter()
+        .flat_map(|&b| (1..=3).map(move |seed| (b, seed)))
+        .collect();
+    let flows: Vec<f64> = std::thread::scope(|sc| {
+        let hs: Vec<_> = runs
+            .iter()
+            .map(|&(b, seed)| sc.spawn(move || bottleneck_flow(b, seed)))
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (k, b) in [0.8, 1.0, 1.2].iter().enumerate() {
+        let f = &flows[3 * k..3 * k + 3];
+        let mean = f.iter().sum::<f64>() / 3.0;
+        println!("width {b}: seeds 1-3 {f:.3?}, mean {mean:.3}");
+        assert!(
+            (1.5..=2.1).contains(&mean),
+            "width {b}: mean specific flow {mean:.3} / (m s) (seeds 1-3: {f:.3?})"
+        );
+    }
+}

@@ -655,7 +655,8 @@ impl utoipa::PartialSchema for ScenarioBody {
                         "group": {"type": ["integer", "null"], "minimum": 0, "maximum": 4294967295_u64},
                         "tau": {"type": ["number", "null"], "minimum": 0.01, "maximum": 100.0},
                         "desired_speed": {"type": ["number", "null"], "minimum": 0.0, "maximum": 50.0},
-                        "waypoints": {"type": "array", "items": xy, "maxItems": 1000}
+                        "waypoints": {"type": "array", "items": xy, "maxItems": 1000},
+                        "gate": {"type": ["array", "null"], "items": {"type": "number", "minimum": -1.0e6, "maximum": 1.0e6}, "minItems": 4, "maxItems": 4, "description": "`paper` model only: a line `[x1, y1, x2, y2]` (an exit) the agent passes first, steering to its nearest point (shortened by the body radius) until it has crossed it."}
                     }
                 }},
                 "obstacles": {"type": "array", "items": line},
@@ -676,7 +677,8 @@ impl utoipa::PartialSchema for ScenarioBody {
                 "stop_speed_mps": {"type": ["number", "null"], "minimum": 0.0, "maximum": 100.0},
                 "stop_when_arrived": {"type": ["boolean", "null"]},
                 "noise": {"type": "number", "minimum": 0.0, "maximum": 100.0},
-                "anisotropy": {"type": ["number", "null"], "minimum": 0.0, "maximum": 1.0, "description": "`paper` model only, off when absent (as in the presets): agent-agent forces weighted by `lambda + (1 - lambda) (1 + cos phi) / 2` (Helbing & Johansson 2009), see docs/simulation-validation.md."}
+                "anisotropy": {"type": ["number", "null"], "minimum": 0.0, "maximum": 1.0, "description": "`paper` model only, off when absent (as in the presets): agent-agent forces weighted by `lambda + (1 - lambda) (1 + cos phi) / 2` (Helbing & Johansson 2009), see docs/simulation-validation.md."},
+                "body_friction": {"type": ["boolean", "null"], "description": "`paper` model only, on when absent: Helbing, Farkas & Vicsek's sliding friction in body contact; `false` keeps compression and the overlap projection (the bottleneck validation's setting, docs/simulation-validation.md)."}
             },
             "example": {"agents": [{"position": [0, 0], "velocity": [1, 0], "goal": [10, 0], "kind": "type1"}], "obstacles": [[5, 1, 5, 3]], "max_time_s": 30}
         });
