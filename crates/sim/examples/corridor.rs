@@ -131,24 +131,19 @@ fn main() {
                     s.body_friction = Some(false);
                 }
                 let out = shyway_sim::run(&s, &Limits::unlimited()).expect("run");
-                let mut t: Vec<f64> = out
+                let crossed = out
                     .metrics
                     .per_agent
                     .iter()
-                    .filter_map(|a| a.pass_time_s)
-                    .collect();
-                t.sort_by(f64::total_cmp);
-                if t.len() < 10 {
-                    println!("width {b} crossed {} (too few for a flow)", t.len());
+                    .filter(|a| a.pass_time_s.is_some())
+                    .count();
+                let Some(js) = out.metrics.steady_specific_flow(b) else {
+                    println!("width {b} crossed {crossed} (too few for a flow)");
                     continue;
-                }
-                let (a, z) = (t.len() / 10, t.len() - t.len() / 10 - 1);
-                let js = (z - a) as f64 / (t[z] - t[a]) / b;
+                };
                 println!(
-                    "width {b} crossed {} specific_flow_per_m_s {js:.3} deepest_agent_m {:.4} deepest_wall_m {:.4}",
-                    t.len(),
-                    out.metrics.overlap.deepest_agent_m,
-                    out.metrics.overlap.deepest_wall_m
+                    "width {b} crossed {crossed} specific_flow_per_m_s {js:.3} deepest_agent_m {:.4} deepest_wall_m {:.4}",
+                    out.metrics.overlap.deepest_agent_m, out.metrics.overlap.deepest_wall_m
                 );
             }
         }

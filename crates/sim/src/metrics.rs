@@ -165,6 +165,27 @@ pub struct Metrics {
     pub per_agent: Vec<AgentMetrics>,
 }
 
+impl Metrics {
+    /// Steady-state specific flow through the section, agents/(m s): the crossing times of the
+    /// agents that crossed it, sorted, without the first and last 10 % (the crowd's build-up
+    /// and tail), as `(crossings between) / (time between) / width_m`. `None` below 10
+    /// crossings or when the kept crossings span no time.
+    pub fn steady_specific_flow(&self, width_m: f64) -> Option<f64> {
+        let mut t: Vec<f64> = self
+            .per_agent
+            .iter()
+            .filter_map(|a| a.pass_time_s)
+            .collect();
+        if t.len() < 10 {
+            return None;
+        }
+        t.sort_by(f64::total_cmp);
+        let (a, z) = (t.len() / 10, t.len() - t.len() / 10 - 1);
+        let span = t[z] - t[a];
+        (span > 0.0).then(|| (z - a) as f64 / span / width_m)
+    }
+}
+
 const FINE_BIN: f64 = 0.001;
 const FINE_BINS: usize = 20_000;
 const COARSE_BIN: f64 = 0.05;

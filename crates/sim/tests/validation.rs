@@ -75,20 +75,17 @@ fn study_model_does_not_slow_down_with_density() {
 fn bottleneck_flow(width: f64, seed: u64) -> f64 {
     let s = shyway_sim::presets::bottleneck_validation(150, width, seed, false);
     let out = run(&s, &Limits::unlimited()).expect("run");
-    let mut t: Vec<f64> = out
+    let crossed = out
         .metrics
         .per_agent
         .iter()
-        .filter_map(|a| a.pass_time_s)
-        .collect();
-    t.sort_by(f64::total_cmp);
+        .filter(|a| a.pass_time_s.is_some())
+        .count();
     assert!(
-        t.len() >= 100,
-        "width {width} seed {seed}: only {} crossed",
-        t.len()
+        crossed >= 100,
+        "width {width} seed {seed}: only {crossed} crossed"
     );
-    let (a, z) = (t.len() / 10, t.len() - t.len() / 10 - 1);
-    (z - a) as f64 / (t[z] - t[a]) / width
+    out.metrics.steady_specific_flow(width).expect("a flow")
 }
 
 /// Bottleneck flow against Seyfried et al. 2009 and Liddle et al. 2011: specific flows of about
@@ -119,5 +116,91 @@ fn bottleneck_flow_is_the_published_one() {
             (1.5..=2.1).contains(&mean),
             "width {b}: mean specific flow {mean:.3} / (m s) (seeds 1-3: {f:.3?})"
         );
+    }
+}
+
+/// JuPedSim's (box density, speed) per model on the same corridor: the scenario of `fd_point`
+/// (same agents, positions and desired speeds) as JSON, run by
+/// `tests/reference/sim/jupedsim_corridor.py fd` in the same box and time window.
+fn jupedsim_fd(rho: f64) -> Vec<(String, f64, f64)> {
+    let dir = std::env::temp_dir().join(format!("shyway-sim-jupedsim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("fd_{rho}.json"));
+    let s = fd_corridor(rho, 100.0, 1, 0.26, None);
+    std::fs::write(&path, serde_json::to_vec(&s).unwrap()).unwrap();
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/reference/sim/jupedsim_corridor.py");
+    let res = std::process::Command::new("python3")
+        .arg(script)
+        .args(["fd", path.to_str().unwrap(), "45", "55", "5", "25"])
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run python3 (needed for the JuPedSim comparison): {e}"));
+    let _ = std::fs::remove_file(&path);
+    assert!(
+        res.status.success(),
+        "jupedsim_corridor.py failed (pip install -r tests/reference/requirements.txt):\n{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&res.stdout).expect("JSON from the script");
+    v.as_array()
+        .expect("one object per model")
+        .iter()
+        .map(|m| {
+            (
+                m["model"].as_str().unwrap().to_string(),
+                m["density"].as_f64().unwrap(),
+                m["speed"].as_f64().unwrap(),
+            )
+        })
+        .collect()
+}
+
+/// The fundamental diagram against JuPedSim 1.4.2 (PyPI `jupedsim`, a C++ simulator) on the
+/// same agents, run live. Two statements of docs/simulation-validation.md are checked:
+///
+/// * The study's model and JuPedSim's social force model (Helbing, Farkas & Vicsek 2000), both
+///   social-force models without anisotropy, agree within 0.1 m/s at 0.5, 1.0 and 1.5 / m^2:
+///   neither slows the crowd down. 0.1 m/s is well below Weidmann's own drop between 0.5 and
+///   1.0 / m^2 (0.25 m/s), so a model (or a measurement) that slowed down like the data would
+///   fail, while the two models' different repulsion laws (measured: 0.03-0.08 m/s apart) pass.
+///   Both measure the same crowd: box densities within 10 % of each other.
+/// * With the anisotropy, Shyway's speed is closer to Weidmann's than either JuPedSim model's
+///   at 1.0 and 1.5 / m^2 (at 0.5 every model is near the free speed except the collision-free
+///   speed model, whose start-lattice headways hold it at 0.73 m/s).
+///
+/// (Debug print with `--nocapture`.)
+#[test]
+fn fundamental_diagram_against_jupedsim() {
+    for rho in [0.5, 1.0, 1.5] {
+        let jps = jupedsim_fd(rho);
+        let (d_study, v_study) = fd_point(rho, None);
+        let (d_aniso, v_aniso) = fd_point(rho, Some(LAMBDA));
+        println!(
+            "rho {rho}: study {d_study:.3} / {v_study:.3}, anisotropy {d_aniso:.3} / {v_aniso:.3}, jupedsim {jps:.3?}"
+        );
+        let sfm = jps
+            .iter()
+            .find(|m| m.0 == "jupedsim SocialForceModel")
+            .expect("the social force model");
+        assert!(
+            (sfm.1 - d_study).abs() <= 0.1 * d_study,
+            "rho {rho}: JuPedSim box density {:.3}, Shyway {d_study:.3}: not the same crowd",
+            sfm.1
+        );
+        assert!(
+            (sfm.2 - v_study).abs() <= 0.1,
+            "rho {rho}: JuPedSim SocialForceModel {:.3} m/s, Shyway study model {v_study:.3} m/s",
+            sfm.2
+        );
+        if rho >= 1.0 {
+            let err = (v_aniso - weidmann(d_aniso)).abs();
+            for (name, d, v) in &jps {
+                let jerr = (v - weidmann(*d)).abs();
+                assert!(
+                    err < jerr,
+                    "rho {rho}: Shyway with anisotropy is {err:.3} m/s from Weidmann, {name} {jerr:.3}"
+                );
+            }
+        }
     }
 }
