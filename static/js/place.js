@@ -1,5 +1,5 @@
-// A real place in the Simulation view: POST /simulate/place on a disc clicked on the map (or a
-// zone by name), drawn with its outline, buildings and barriers, street space and entrances,
+// A real place in the Simulation view: POST /simulate/place on a disc or a polygon clicked on
+// the map (or a zone by name), drawn with its outline, buildings and barriers, street space and entrances,
 // and its run(s) played back; with demand from the routing, the shortest and social runs side
 // by side with the conflict metrics a planner reads.
 import { simulatePlace } from './api.js';
@@ -20,12 +20,52 @@ const STYLE = {
   walls: { color: '#222', weight: 2 },
 };
 
-const play = { data: null, run: null, t: 0, end: 0, timer: null, last: 0, centre: null };
+const play = { data: null, run: null, t: 0, end: 0, timer: null, last: 0, centre: null, corners: [] };
+// The polygon being drawn: its corners as clicked, closed on the map once it has three.
+const draft = L.polygon([], { interactive: false, color: '#d73027', weight: 2, dashArray: '4 4', fillOpacity: 0.05, className: 'place-draft' });
 
-/** Sets the place's centre (a map click in the Simulation view while "real place" is chosen). */
+const polygonShape = () => $('place-shape').value === 'polygon';
+
+/** A map click in the Simulation view while "real place" is chosen: the disc's centre, or the
+ * polygon's next corner. */
 export function setPlaceCentre(ll) {
+  if (polygonShape()) {
+    play.corners.push(ll);
+    showDraft();
+    return;
+  }
   play.centre = ll;
   $('place-at').value = ll.lat.toFixed(5) + ',' + ll.lng.toFixed(5);
+}
+
+function showDraft() {
+  const n = play.corners.length;
+  draft.setLatLngs(play.corners);
+  $('place-corners').textContent = n + (n === 1 ? ' corner' : ' corners') + (n < 3 ? ' (at least 3)' : '');
+  if (n > 0 && polygonShape() && placeMode()) draft.addTo(map);
+  else draft.remove();
+}
+
+function clearDraft() {
+  play.corners = [];
+  showDraft();
+}
+
+function syncShape() {
+  const polygon = polygonShape();
+  $('place-corners').hidden = !polygon;
+  $('place-clear').hidden = !polygon;
+  $('place-at-label').hidden = polygon;
+  $('place-radius').disabled = polygon;
+  showDraft();
+}
+
+/** The drawn polygon as a GeoJSON Polygon (lon/lat, closed ring). */
+function drawnPolygon() {
+  if (play.corners.length < 3) throw new Error('Click at least three corners of the polygon on the map.');
+  const ring = play.corners.map((ll) => [ll.lng, ll.lat]);
+  ring.push(ring[0]);
+  return { type: 'Polygon', coordinates: [ring] };
 }
 
 export const placeMode = () => $('sim-source').value === 'place';
@@ -35,6 +75,7 @@ function request() {
   const zone = $('place-zone').value.trim();
   let place;
   if (zone) place = { zone, radius_m: radius };
+  else if (polygonShape()) place = { polygon: drawnPolygon() };
   else {
     const m = $('place-at').value.split(',').map(Number);
     if (m.length !== 2 || m.some((x) => !Number.isFinite(x))) throw new Error('Click the map to choose the place, or type a zone name.');
@@ -212,6 +253,7 @@ function toggle() {
 export function showPlaceLayers(on) {
   showLayer(placeGroup, on && play.data !== null);
   showLayer(agentGroup, on && play.data !== null);
+  showLayer(draft, on && polygonShape() && play.corners.length > 0);
 }
 
 export function initPlace() {
@@ -219,9 +261,13 @@ export function initPlace() {
     const place = placeMode();
     $('place-panel').hidden = !place;
     $('preset-panel').hidden = place;
+    showDraft();
   };
   $('sim-source').addEventListener('change', sync);
   sync();
+  $('place-shape').addEventListener('change', syncShape);
+  syncShape();
+  $('place-clear').addEventListener('click', clearDraft);
   $('place-run-btn').addEventListener('click', run);
   $('place-play').addEventListener('click', toggle);
   $('place-run').addEventListener('change', () => selectRun($('place-run').value));

@@ -241,6 +241,38 @@ test('a real place runs under shortest and social demand, drawn with its entranc
   assert.ok(dots >= 1, `${dots} agents on the map`);
   await shot('08-place.png');
   await page.click('#place-play');
+});
+
+test('a polygon drawn on the map runs as a place', async () => {
+  // a square of corners clicked around Corso Vittorio Emanuele II: 200 px at zoom 18 are about
+  // 85 m, so streets cross its outline
+  await page.evaluate(() => window.shyway.map.setView([45.4651, 9.1955], 18, { animate: false }));
+  await page.fill('#place-zone', '');
+  await page.uncheck('#place-routes');
+  await page.selectOption('#place-shape', 'polygon');
+  assert.equal(await page.isVisible('#place-at'), false);
+  await page.click('#place-run-btn');
+  assert.match(await page.textContent('#error'), /at least three corners/);
+  const box = await page.locator('#map').boundingBox();
+  const [cx, cy] = [box.x + box.width / 2, box.y + box.height / 2];
+  for (const [dx, dy] of [[-100, -100], [100, -100], [100, 100], [-100, 100]]) await page.mouse.click(cx + dx, cy + dy);
+  assert.equal(await page.textContent('#place-corners'), '4 corners');
+  assert.equal(await page.locator('path.place-draft').count(), 1);
+  const posted = page.waitForRequest((r) => r.url().endsWith('/simulate/place') && r.method() === 'POST');
+  await page.click('#place-run-btn');
+  const body = JSON.parse((await posted).postData());
+  assert.equal(body.place.polygon.type, 'Polygon');
+  assert.equal(body.place.polygon.coordinates[0].length, 5, 'closed ring of four corners');
+  assert.equal(body.place.point, undefined);
+  const outlineName = () => window.shyway.place.data?.fc.features.find((f) => f.properties.role === 'outline')?.properties.name;
+  await page.waitForFunction(() => !document.getElementById('error').hidden || window.shyway.place.data?.fc.features.some((f) => f.properties.name === 'polygon'), null, { timeout: 120000 });
+  assert.equal(await page.isVisible('#error'), false, await page.textContent('#error'));
+  assert.equal(await page.evaluate(outlineName), 'polygon');
+  assert.ok((await page.locator('path.place-entrance').count()) >= 1, 'entrances where streets cross the polygon');
+  await shot('09-place-polygon.png');
+  await page.click('#place-clear');
+  assert.equal(await page.locator('path.place-draft').count(), 0);
+  await page.selectOption('#place-shape', 'disc');
   await page.selectOption('#sim-source', 'preset');
   assert.equal(await page.isVisible('#preset-panel'), true);
 });
