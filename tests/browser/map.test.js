@@ -231,6 +231,8 @@ test('a real place runs under shortest and social demand, drawn with its entranc
   const heads = await page.$$eval('#place-table th', (ths) => ths.map((t) => t.textContent));
   assert.deepEqual(heads.slice(1), ['shortest', 'social']);
   assert.match(await page.textContent('#place-metrics'), /PMD-pedestrian encounters below shy distance/);
+  assert.match(await page.textContent('#place-metrics'), /post-encroachment time below 1 s/);
+  assert.match(await page.textContent('#place-metrics'), /PMD speed inside\s*\d\.\d\d m\/s/);
   const end = Number(await page.textContent('#place-end'));
   assert.ok(end > 1, `end ${end}`);
   await page.click('#place-play');

@@ -177,6 +177,26 @@ async fn pmd_demand_from_shortest_and_social_routes_runs_side_by_side() {
             r["place_metrics"]["agents"].as_u64().unwrap() > 0,
             "{run}: {r}"
         );
+        let pm = &r["place_metrics"];
+        assert!(
+            pm["peak_local_density_per_m2"].as_f64().unwrap() > 0.0,
+            "{pm}"
+        );
+        assert!(pm["mean_density_per_m2"].as_f64().unwrap() > 0.0, "{pm}");
+        assert!(
+            pm["pedestrian_mean_speed_inside_mps"].as_f64().unwrap() > 0.3,
+            "{pm}"
+        );
+        let crossings = pm["pmd_pedestrian_crossings"].as_u64().unwrap();
+        let severe = pm["pmd_pedestrian_crossings_pet_below_1s"]
+            .as_u64()
+            .unwrap();
+        assert!(severe <= crossings, "{pm}");
+        assert_eq!(
+            pm["min_pmd_pedestrian_pet_s"].is_null(),
+            crossings == 0,
+            "{pm}"
+        );
         // Each route through the place stands for 600 / routed PMDs per hour.
         let want = 600.0 * through as f64 / d["routed"].as_f64().unwrap();
         assert!(

@@ -540,6 +540,117 @@ pub struct PlaceMetrics {
     pub pedestrian_mean_time_inside_s: Option<f64>,
     /// Encounters per 100 PMDs.
     pub encounters_per_100_pmds: Option<f64>,
+    /// PMD-pedestrian encounters per hour of the time anyone was inside (`None` if nobody was).
+    pub pmd_pedestrian_encounters_per_hour: Option<f64>,
+    /// Crossings of a PMD's path with a pedestrian's path inside (each point where the two
+    /// polylines of 0.1 s samples cross counts once).
+    pub pmd_pedestrian_crossings: usize,
+    /// Smallest post-encroachment time over those crossings, s: the time between the first
+    /// of the two passing the crossing point and the second (Allen et al. 1978).
+    pub min_pmd_pedestrian_pet_s: Option<f64>,
+    /// Crossings with a post-encroachment time below [`PET_SEVERE_S`].
+    pub pmd_pedestrian_crossings_pet_below_1s: usize,
+    /// Mean speed of PMDs while inside, m/s.
+    pub pmd_mean_speed_inside_mps: Option<f64>,
+    /// Mean speed of pedestrians while inside, m/s.
+    pub pedestrian_mean_speed_inside_mps: Option<f64>,
+    /// Share of the PMDs' time inside spent below half their kind's desired speed (a speed
+    /// drop: braking or weaving behind pedestrians).
+    pub pmd_slowed_share: Option<f64>,
+    /// Mean number of agents per m^2 of the outline's area over the time anyone was inside.
+    pub mean_density_per_m2: Option<f64>,
+    /// Largest local density: agents within [`LOCAL_DENSITY_RADIUS_M`] of an agent inside
+    /// (itself included) per m^2 of that disc, at any step.
+    pub peak_local_density_per_m2: f64,
+}
+
+/// Post-encroachment time below which a crossing counts as severe, s (the usual threshold for
+/// serious conflicts in PET studies).
+pub const PET_SEVERE_S: f64 = 1.0;
+
+/// Radius of the disc of the local density, m.
+pub const LOCAL_DENSITY_RADIUS_M: f64 = 2.0;
+
+/// Area of a closed ring (shoelace), m^2.
+fn ring_area(ring: &[V2]) -> f64 {
+    ring.windows(2)
+        .map(|w| w[0][0] * w[1][1] - w[1][0] * w[0][1])
+        .sum::<f64>()
+        .abs()
+        / 2.0
+}
+
+/// Where segments `p0 p1` and `q0 q1` cross: the parameters `(s, u)` along each, in [0, 1].
+fn segment_crossing(p0: V2, p1: V2, q0: V2, q1: V2) -> Option<(f64, f64)> {
+    let r = [p1[0] - p0[0], p1[1] - p0[1]];
+    let d = [q1[0] - q0[0], q1[1] - q0[1]];
+    let den = r[0] * d[1] - r[1] * d[0];
+    if den == 0.0 {
+        return None; // parallel or a standing agent
+    }
+    let w = [q0[0] - p0[0], q0[1] - p0[1]];
+    let s = (w[0] * d[1] - w[1] * d[0]) / den;
+    let u = (w[0] * r[1] - w[1] * r[0]) / den;
+    ((0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&u)).then_some((s, u))
+}
+
+/// Post-encroachment times of the crossings of PMD and pedestrian paths inside `outline`:
+/// pedestrian path segments are binned in a 1 m grid, each PMD segment is tested against the
+/// segments of the cells its bounding box touches, and a crossing of each PMD-pedestrian pair
+/// is counted once per pair of segments.
+fn crossing_pets(out: &Outcome, live: &[usize], outline: &[V2]) -> Vec<f64> {
+    const CELL: f64 = 1.0;
+    let cell = |x: f64| (x / CELL).floor() as i64;
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<(usize, usize)>> =
+        std::collections::HashMap::new();
+    let segs = |i: usize| {
+        let s = &out.agents[i].samples[..live[i]];
+        s.windows(2).enumerate().filter(|(_, w)| w[0] != w[1])
+    };
+    for (i, a) in out.agents.iter().enumerate() {
+        if a.is_pmd {
+            continue;
+        }
+        for (k, w) in segs(i) {
+            for cx in cell(w[0][0].min(w[1][0]))..=cell(w[0][0].max(w[1][0])) {
+                for cy in cell(w[0][1].min(w[1][1]))..=cell(w[0][1].max(w[1][1])) {
+                    grid.entry((cx, cy)).or_default().push((i, k));
+                }
+            }
+        }
+    }
+    let mut pets = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for (i, a) in out.agents.iter().enumerate() {
+        if !a.is_pmd {
+            continue;
+        }
+        for (k, w) in segs(i) {
+            seen.clear();
+            for cx in cell(w[0][0].min(w[1][0]))..=cell(w[0][0].max(w[1][0])) {
+                for cy in cell(w[0][1].min(w[1][1]))..=cell(w[0][1].max(w[1][1])) {
+                    for &(j, m) in grid.get(&(cx, cy)).map_or(&[][..], |v| &v[..]) {
+                        if !seen.insert((j, m)) {
+                            continue;
+                        }
+                        let q = &out.agents[j].samples[m..m + 2];
+                        let Some((s, u)) = segment_crossing(w[0], w[1], q[0], q[1]) else {
+                            continue;
+                        };
+                        let at = [
+                            w[0][0] + s * (w[1][0] - w[0][0]),
+                            w[0][1] + s * (w[1][1] - w[0][1]),
+                        ];
+                        if point_in_ring(at, outline) {
+                            let (ti, tj) = ((k as f64 + s) * out.dt, (m as f64 + u) * out.dt);
+                            pets.push((ti - tj).abs());
+                        }
+                    }
+                }
+            }
+        }
+    }
+    pets
 }
 
 /// Computes [`PlaceMetrics`] from a recorded outcome; `outline` is the closed ring.
@@ -558,26 +669,68 @@ pub fn place_metrics(out: &Outcome, outline: &[V2]) -> PlaceMetrics {
         .map(|a| a.samples.len())
         .max()
         .unwrap_or(0);
+    // An agent that left stops recording: it is gone, not standing at its last point, so its
+    // last sample is not "live".
+    let live: Vec<usize> = out
+        .agents
+        .iter()
+        .map(|a| match a.arrival_s {
+            Some(_) => a.samples.len().saturating_sub(1),
+            None => a.samples.len(),
+        })
+        .collect();
+    let desired: Vec<f64> = out
+        .agents
+        .iter()
+        .map(|a| kinds.get(&a.kind).map_or(1.3, |t| t.desired_speed))
+        .collect();
+    let area = ring_area(outline);
+    let local_r2 = LOCAL_DENSITY_RADIUS_M * LOCAL_DENSITY_RADIUS_M;
     let mut pairs = std::collections::BTreeSet::new();
     let mut below_pp = 0.0;
     let mut closest: Option<f64> = None;
     let mut time_inside = vec![0.0; n];
     let mut now_inside = Vec::with_capacity(n);
+    let mut near = Vec::with_capacity(n);
+    let (mut occupied_steps, mut inside_sum) = (0usize, 0usize);
+    let mut peak_near = 0usize;
+    // (distance, time) moved inside, and time below half the desired speed, per PMD / not
+    let mut moved = [(0.0f64, 0.0f64); 2];
+    let mut slowed_s = 0.0;
     for k in 0..steps {
         now_inside.clear();
         for (i, a) in out.agents.iter().enumerate() {
-            // An agent that left stops recording: it is gone, not standing at its last point.
-            if let Some(p) = a.samples.get(k)
-                && (k + 1 < a.samples.len() || a.arrival_s.is_none())
+            if k < live[i]
+                && let Some(p) = a.samples.get(k)
                 && point_in_ring(*p, outline)
             {
                 now_inside.push((i, *p));
                 time_inside[i] += out.dt;
+                if let Some(q) = a.samples.get(k + 1).filter(|_| k + 1 < live[i]) {
+                    let v = (q[0] - p[0]).hypot(q[1] - p[1]) / out.dt;
+                    let m = &mut moved[usize::from(a.is_pmd)];
+                    m.0 += v * out.dt;
+                    m.1 += out.dt;
+                    if a.is_pmd && v < 0.5 * desired[i] {
+                        slowed_s += out.dt;
+                    }
+                }
             }
         }
+        if !now_inside.is_empty() {
+            occupied_steps += 1;
+            inside_sum += now_inside.len();
+        }
+        near.clear();
+        near.resize(now_inside.len(), 1usize);
         for x in 0..now_inside.len() {
             for y in x + 1..now_inside.len() {
                 let ((i, p), (j, q)) = (now_inside[x], now_inside[y]);
+                let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
+                if d2 <= local_r2 {
+                    near[x] += 1;
+                    near[y] += 1;
+                }
                 let gap = (p[0] - q[0]).hypot(p[1] - q[1]) - radius[i] - radius[j];
                 let (pi, pj) = (out.agents[i].is_pmd, out.agents[j].is_pmd);
                 if pi != pj {
@@ -591,7 +744,11 @@ pub fn place_metrics(out: &Outcome, outline: &[V2]) -> PlaceMetrics {
                 }
             }
         }
+        peak_near = peak_near.max(near.iter().copied().max().unwrap_or(0));
     }
+    let pets = crossing_pets(out, &live, outline);
+    let occupied_s = occupied_steps as f64 * out.dt;
+    let mean_speed = |m: (f64, f64)| (m.1 > 0.0).then(|| m.0 / m.1);
     let (mut pp, mut mm, mut hh) = (0, 0, 0);
     for (i, j) in &pairs {
         match (out.agents[*i].is_pmd, out.agents[*j].is_pmd) {
@@ -624,6 +781,17 @@ pub fn place_metrics(out: &Outcome, outline: &[V2]) -> PlaceMetrics {
         pmd_mean_time_inside_s: mean(true),
         pedestrian_mean_time_inside_s: mean(false),
         encounters_per_100_pmds: (pmds > 0).then(|| 100.0 * pp as f64 / pmds as f64),
+        pmd_pedestrian_encounters_per_hour: (occupied_s > 0.0)
+            .then(|| pp as f64 * 3600.0 / occupied_s),
+        pmd_pedestrian_crossings: pets.len(),
+        min_pmd_pedestrian_pet_s: pets.iter().copied().reduce(f64::min),
+        pmd_pedestrian_crossings_pet_below_1s: pets.iter().filter(|&&t| t < PET_SEVERE_S).count(),
+        pmd_mean_speed_inside_mps: mean_speed(moved[1]),
+        pedestrian_mean_speed_inside_mps: mean_speed(moved[0]),
+        pmd_slowed_share: (moved[1].1 > 0.0).then(|| slowed_s / moved[1].1),
+        mean_density_per_m2: (occupied_steps > 0 && area > 0.0)
+            .then(|| inside_sum as f64 / occupied_steps as f64 / area),
+        peak_local_density_per_m2: peak_near as f64 / (std::f64::consts::PI * local_r2),
     }
 }
 
@@ -631,9 +799,9 @@ pub fn place_metrics(out: &Outcome, outline: &[V2]) -> PlaceMetrics {
 mod tests {
     use super::*;
 
-    /// An L-shaped corridor: straight from one entrance to the other goes through the wall.
-    #[test]
-    fn agents_route_around_a_corner_and_arrive() {
+    /// An L-shaped corridor with entrances at both ends; pedestrians from the west, PMDs from
+    /// the north: straight from one entrance to the other goes through the wall.
+    fn l_corridor(ped_per_hour: f64, pmd_per_hour: f64) -> (PlaceSceneSpec, Vec<V2>) {
         // Outer L: (0,0)-(20,0)-(20,20)-(16,20) ... inner corner at (16,4).
         let ring: Vec<V2> = vec![
             [0.0, 0.0],
@@ -674,13 +842,13 @@ mod tests {
                 PlaceFlow {
                     from: 0,
                     to: None,
-                    per_hour: 360.0,
+                    per_hour: ped_per_hour,
                     kind: "pedestrian".into(),
                 },
                 PlaceFlow {
                     from: 1,
                     to: Some(0),
-                    per_hour: 180.0,
+                    per_hour: pmd_per_hour,
                     kind: "type1".into(),
                 },
             ],
@@ -689,6 +857,13 @@ mod tests {
             grid_m: 0.5,
             max_agents: 100,
         };
+        (spec, ring)
+    }
+
+    /// An L-shaped corridor: straight from one entrance to the other goes through the wall.
+    #[test]
+    fn agents_route_around_a_corner_and_arrive() {
+        let (spec, ring) = l_corridor(360.0, 180.0);
         let scene = build_place_scene(&spec).unwrap();
         assert_eq!(scene.arrivals.len(), 3 + 2);
         assert!(scene.scenario.agents.iter().all(|a| a.waypoints.len() >= 3));
@@ -700,6 +875,94 @@ mod tests {
         for a in &out.agents {
             assert!(a.samples.iter().all(|p| !(p[0] < 15.8 && p[1] > 4.2)));
         }
+    }
+
+    /// The binned search of crossings finds exactly what testing every PMD segment against
+    /// every pedestrian segment finds (the brute force is the reference).
+    #[test]
+    fn crossings_match_brute_force() {
+        let (spec, ring) = l_corridor(720.0, 360.0);
+        let scene = build_place_scene(&spec).unwrap();
+        let out = crate::run(&scene.scenario, &crate::Limits::default()).unwrap();
+        let live: Vec<usize> = out
+            .agents
+            .iter()
+            .map(|a| a.samples.len() - usize::from(a.arrival_s.is_some()))
+            .collect();
+        let mut fast = crossing_pets(&out, &live, &ring);
+        let mut brute = Vec::new();
+        for (i, a) in out.agents.iter().enumerate().filter(|(_, a)| a.is_pmd) {
+            for (j, b) in out.agents.iter().enumerate().filter(|(_, b)| !b.is_pmd) {
+                for (k, w) in a.samples[..live[i]].windows(2).enumerate() {
+                    for (m, q) in b.samples[..live[j]].windows(2).enumerate() {
+                        if w[0] == w[1] || q[0] == q[1] {
+                            continue;
+                        }
+                        if let Some((s, u)) = segment_crossing(w[0], w[1], q[0], q[1]) {
+                            let at = [
+                                w[0][0] + s * (w[1][0] - w[0][0]),
+                                w[0][1] + s * (w[1][1] - w[0][1]),
+                            ];
+                            if point_in_ring(at, &ring) {
+                                brute.push(
+                                    ((k as f64 + s) * out.dt - (m as f64 + u) * out.dt).abs(),
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        fast.sort_by(f64::total_cmp);
+        brute.sort_by(f64::total_cmp);
+        assert!(
+            !brute.is_empty(),
+            "the PMDs' and pedestrians' paths cross in the corner"
+        );
+        assert_eq!(fast, brute);
+        let m = place_metrics(&out, &ring);
+        assert_eq!(m.pmd_pedestrian_crossings, brute.len());
+        assert_eq!(m.min_pmd_pedestrian_pet_s, Some(brute[0]));
+    }
+
+    /// One PMD and one pedestrian crossing a square at right angles: one crossing, its
+    /// post-encroachment time the difference of their passing times; speeds near the desired
+    /// ones; densities from the two bodies.
+    #[test]
+    fn a_right_angle_crossing_has_one_pet() {
+        let ring: Vec<V2> = vec![
+            [-12.0, -12.0],
+            [12.0, -12.0],
+            [12.0, 12.0],
+            [-12.0, 12.0],
+            [-12.0, -12.0],
+        ];
+        let mut s: crate::Scenario = serde_json::from_value(serde_json::json!({
+            "agents": [
+                {"position": [-11, 0], "velocity": [1.6, 0], "goal": [11, 0], "kind": "type1"},
+                {"position": [0, -16], "velocity": [0, 1.3], "goal": [0, 11], "kind": "pedestrian"}
+            ],
+            "max_time_s": 30
+        }))
+        .unwrap();
+        s.stop_when_arrived = Some(true);
+        let out = crate::run(&s, &crate::Limits::default()).unwrap();
+        let m = place_metrics(&out, &ring);
+        assert_eq!(m.pmd_pedestrian_crossings, 1);
+        // the PMD passes x = 0 after ~11 / 1.6 = 6.9 s, the pedestrian y = 0 after ~16 / 1.3 = 12.3 s
+        let pet = m.min_pmd_pedestrian_pet_s.unwrap();
+        assert!((4.0..7.0).contains(&pet), "PET {pet}");
+        assert_eq!(m.pmd_pedestrian_crossings_pet_below_1s, 0);
+        let v = m.pmd_mean_speed_inside_mps.unwrap();
+        assert!((1.4..=1.7).contains(&v), "PMD speed {v}");
+        let v = m.pedestrian_mean_speed_inside_mps.unwrap();
+        assert!((1.1..=1.4).contains(&v), "pedestrian speed {v}");
+        assert_eq!(m.pmd_slowed_share, Some(0.0));
+        let d = m.mean_density_per_m2.unwrap();
+        assert!(d > 1.0 / 576.0 && d <= 2.0 / 576.0, "mean density {d}");
+        // never within 2 m of each other: one body in the 2 m disc
+        let one = 1.0 / (std::f64::consts::PI * 4.0);
+        assert!((m.peak_local_density_per_m2 - one).abs() < 1e-12);
     }
 
     #[test]
