@@ -53,6 +53,15 @@ t1=$(now)
 printf 'single run (%s threads): %.1f s wall, %s s CPU; %s\n' "$CORES" "$(echo "$t1 - $t0" | bc)" \
   "$(cpu_sum "$OUT/single.cpu")" \
   "$(grep -o '[0-9]* betweenness computations, [0-9]* cache hits' "$OUT/single.log")"
+# same_as_single DIR: "yes" when every output file in DIR equals the single run's, else "no"
+# (the differing files on stderr)
+same_as_single() {
+  local same=yes f
+  for f in $FILES; do
+    cmp -s "$OUT/single/$f" "$1/$f" || { same=no; echo "  $f differs" >&2; }
+  done
+  echo "$same"
+}
 status=0
 if [ -n "$NO_GROUP" ]; then
   t0=$(now)
@@ -60,10 +69,7 @@ if [ -n "$NO_GROUP" ]; then
     --out "$OUT/no-group" --threads "$CORES" --no-png --no-group "${EXTRA[@]}" \
     2> "$OUT/no-group.log"
   t1=$(now)
-  same=yes
-  for f in $FILES; do
-    cmp -s "$OUT/single/$f" "$OUT/no-group/$f" || { same=no; echo "  $f differs" >&2; }
-  done
+  same=$(same_as_single "$OUT/no-group")
   printf 'single run --no-group (%s threads): %.1f s wall, %s s CPU; %s; same files: %s\n' \
     "$CORES" "$(echo "$t1 - $t0" | bc)" "$(cpu_sum "$OUT/no-group.cpu")" \
     "$(grep -o '[0-9]* betweenness computations, [0-9]* cache hits' "$OUT/no-group.log")" "$same"
@@ -84,10 +90,7 @@ for n in $SHARDS; do
   for ((k = 0; k < n; k++)); do parts+=("$OUT/n$n/part$k"); done
   "$BIN" flows merge --out "$OUT/n$n/merged" --no-png "${parts[@]}" 2> "$OUT/n$n-merge.log"
   t1=$(now)
-  same=yes
-  for f in $FILES; do
-    cmp -s "$OUT/single/$f" "$OUT/n$n/merged/$f" || { same=no; echo "  $f differs" >&2; }
-  done
+  same=$(same_as_single "$OUT/n$n/merged")
   printf '%d shard processes (%d threads each) + merge: %.1f s wall, %s s CPU, merged == single: %s\n' \
     "$n" "$threads" "$(echo "$t1 - $t0" | bc)" "$(cpu_sum "$OUT"/n"$n"-part*.cpu)" "$same"
   [ "$same" = yes ] || status=1
