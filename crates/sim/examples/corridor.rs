@@ -131,12 +131,7 @@ fn main() {
                     s.body_friction = Some(false);
                 }
                 let out = shyway_sim::run(&s, &Limits::unlimited()).expect("run");
-                let crossed = out
-                    .metrics
-                    .per_agent
-                    .iter()
-                    .filter(|a| a.pass_time_s.is_some())
-                    .count();
+                let crossed = out.metrics.section_crossings();
                 let Some(js) = out.metrics.steady_specific_flow(b) else {
                     println!("width {b} crossed {crossed} (too few for a flow)");
                     continue;

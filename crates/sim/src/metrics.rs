@@ -166,6 +166,14 @@ pub struct Metrics {
 }
 
 impl Metrics {
+    /// Agents that crossed the section line (each counted once).
+    pub fn section_crossings(&self) -> usize {
+        self.per_agent
+            .iter()
+            .filter(|a| a.pass_time_s.is_some())
+            .count()
+    }
+
     /// Steady-state specific flow through the section, agents/(m s): the crossing times of the
     /// agents that crossed it, sorted, without the first and last 10 % (the crowd's build-up
     /// and tail), as `(crossings between) / (time between) / width_m`. `None` below 10

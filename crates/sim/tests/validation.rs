@@ -75,12 +75,7 @@ fn study_model_does_not_slow_down_with_density() {
 fn bottleneck_flow(width: f64, seed: u64) -> f64 {
     let s = shyway_sim::presets::bottleneck_validation(150, width, seed, false);
     let out = run(&s, &Limits::unlimited()).expect("run");
-    let crossed = out
-        .metrics
-        .per_agent
-        .iter()
-        .filter(|a| a.pass_time_s.is_some())
-        .count();
+    let crossed = out.metrics.section_crossings();
     assert!(
         crossed >= 100,
         "width {width} seed {seed}: only {crossed} crossed"
