@@ -108,6 +108,29 @@ pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     ((p[0] - cx).powi(2) + (p[1] - cy).powi(2)).sqrt()
 }
 
+/// Whether `p` lies inside the polygon `ring` (planar coordinates, the ring closed or not), by
+/// the even-odd rule; a point on the border may fall either way.
+///
+/// ```
+/// use shyway_core::geometry::point_in_ring;
+/// let square = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];
+/// assert!(point_in_ring([5.0, 5.0], &square));
+/// assert!(!point_in_ring([15.0, 5.0], &square));
+/// ```
+pub fn point_in_ring(p: [f64; 2], ring: &[[f64; 2]]) -> bool {
+    let mut inside = false;
+    let n = ring.len();
+    for i in 0..n {
+        let (a, b) = (ring[i], ring[(i + n - 1) % n]);
+        if (a[1] > p[1]) != (b[1] > p[1])
+            && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0]
+        {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
 /// Minimum distance in metres from `p` to a polyline given in the same planar frame.
 pub fn point_polyline_distance(p: [f64; 2], line: &[[f64; 2]]) -> f64 {
     match line {

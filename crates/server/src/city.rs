@@ -5,6 +5,7 @@ use crate::embedded;
 use rayon::prelude::*;
 use serde::Serialize;
 use shyway_core::ZoneField;
+use shyway_core::geometry::point_in_ring;
 use shyway_core::zones::zones_from_map;
 use shyway_core::{
     BBox, BuildOptions, ImportReport, LocalFrame, LonLat, OsmData, Profile, StreetGraph, ZoneKind,
@@ -453,7 +454,7 @@ pub fn inner_point(ring: &[LonLat]) -> LonLat {
         return *origin;
     }
     let c = [cx / (3.0 * a2), cy / (3.0 * a2)];
-    if contains(&pts, c) {
+    if point_in_ring(c, &pts) {
         return frame.unproject(c);
     }
     let mut xs: Vec<f64> = (0..n)
@@ -467,21 +468,6 @@ pub fn inner_point(ring: &[LonLat]) -> LonLat {
     xs.chunks_exact(2)
         .max_by(|p, q| (p[1] - p[0]).total_cmp(&(q[1] - q[0])))
         .map_or(*origin, |w| frame.unproject([(w[0] + w[1]) / 2.0, c[1]]))
-}
-
-/// Even-odd point-in-polygon test in a planar frame.
-fn contains(ring: &[[f64; 2]], p: [f64; 2]) -> bool {
-    let mut inside = false;
-    let n = ring.len();
-    for i in 0..n {
-        let (a, b) = (ring[i], ring[(i + n - 1) % n]);
-        if (a[1] > p[1]) != (b[1] > p[1])
-            && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0]
-        {
-            inside = !inside;
-        }
-    }
-    inside
 }
 
 #[cfg(test)]
@@ -592,7 +578,7 @@ mod tests {
         let p = inner_point(&l);
         let frame = LocalFrame::new(l[0]);
         let pts: Vec<[f64; 2]> = l.iter().map(|q| frame.project(*q)).collect();
-        assert!(contains(&pts, frame.project(p)), "{p:?}");
+        assert!(point_in_ring(frame.project(p), &pts), "{p:?}");
         assert!(p.lon > 0.0 && p.lon < 0.0005, "{p:?}");
     }
 }

@@ -8,7 +8,9 @@
 //! pair, before any sum, so the totals are the same however the pairs are grouped; the
 //! rounding error is below 1e-6 trips and 1 mm per pair.
 
-use crate::geometry::{LocalFrame, LonLat, point_polyline_distance, point_segment_distance};
+use crate::geometry::{
+    LocalFrame, LonLat, point_in_ring, point_polyline_distance, point_segment_distance,
+};
 use crate::graph::StreetGraph;
 use crate::hazard::HazardParams;
 use crate::route::Exposure;
@@ -212,20 +214,6 @@ enum Geom {
     Rings(Vec<Vec<[f64; 2]>>),
 }
 
-fn inside_ring(p: [f64; 2], ring: &[[f64; 2]]) -> bool {
-    let mut inside = false;
-    let n = ring.len();
-    for i in 0..n {
-        let (a, b) = (ring[i], ring[(i + n - 1) % n]);
-        if (a[1] > p[1]) != (b[1] > p[1])
-            && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0]
-        {
-            inside = !inside;
-        }
-    }
-    inside
-}
-
 fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 }
@@ -243,7 +231,7 @@ impl Geom {
             Geom::Point(p) => point_polyline_distance(*p, line),
             Geom::Rings(rings) => {
                 let inside = |p: [f64; 2]| {
-                    inside_ring(p, &rings[0]) && !rings[1..].iter().any(|h| inside_ring(p, h))
+                    point_in_ring(p, &rings[0]) && !rings[1..].iter().any(|h| point_in_ring(p, h))
                 };
                 if line.iter().any(|p| inside(*p)) {
                     return 0.0;
