@@ -44,6 +44,18 @@ pub enum BcMode {
     },
 }
 
+impl BcMode {
+    /// [`BcMode::Estimated`] from `percent` % of the source groups, or [`BcMode::Exact`] at
+    /// 100 % or more (the same numbers, without the sampling's bookkeeping).
+    pub fn from_percent(percent: u32, seed: u64) -> Self {
+        if percent >= 100 {
+            BcMode::Exact
+        } else {
+            BcMode::Estimated { percent, seed }
+        }
+    }
+}
+
 /// Why a sub-network's betweenness was not computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BcError {

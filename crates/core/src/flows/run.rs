@@ -356,15 +356,18 @@ pub fn run_scenarios_until(
             Ok(out)
         })
         .collect::<Result<_, FlowError>>()?;
-    let mut results = Vec::with_capacity(scenarios.len());
-    for (sc, scenario) in scenarios.iter().enumerate() {
-        let mut totals = FlowTotals::new();
-        let mut records = Vec::with_capacity(units);
-        for part in &parts {
-            let (r, t) = &part[sc];
-            totals.add(t);
-            records.extend(r.iter().cloned());
+    // Per scenario: all groups' records and totals, moved out of the parts.
+    let mut sums: Vec<(Vec<PairRecord>, FlowTotals)> = (0..scenarios.len())
+        .map(|_| (Vec::with_capacity(units), FlowTotals::new()))
+        .collect();
+    for part in parts {
+        for ((records, totals), (r, t)) in sums.iter_mut().zip(part) {
+            totals.add(&t);
+            records.extend(r);
         }
+    }
+    let mut results = Vec::with_capacity(scenarios.len());
+    for (scenario, (mut records, totals)) in scenarios.iter().zip(sums) {
         records.sort_by_key(|r| r.index);
         results.push(FlowResult {
             meta: FlowMeta {

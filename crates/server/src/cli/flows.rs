@@ -291,11 +291,8 @@ fn run_flows(a: RunArgs) -> anyhow::Result<()> {
                 sources: k,
                 seed: a.seed,
             },
-            (None, Some(100)) | (None, None) => BcMode::Exact,
-            (None, Some(percent)) => BcMode::Estimated {
-                percent,
-                seed: a.seed,
-            },
+            (None, Some(percent)) => BcMode::from_percent(percent, a.seed),
+            (None, None) => BcMode::Exact,
         },
         group_by_box: !a.no_group,
         shard,

@@ -262,11 +262,8 @@ impl Batch {
             )));
         }
         let bc = match body.bc_percent {
-            None | Some(100) => BcMode::Exact,
-            Some(p @ 1..=99) => BcMode::Estimated {
-                percent: p,
-                seed: 1,
-            },
+            None => BcMode::Exact,
+            Some(p @ 1..=100) => BcMode::from_percent(p, 1),
             Some(p) => {
                 return Err(AppError::InvalidValue(format!(
                     "bc_percent must be a whole number in [1, 100], got {p}"
