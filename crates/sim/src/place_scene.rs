@@ -601,56 +601,64 @@ fn segment_crossing(p0: V2, p1: V2, q0: V2, q1: V2) -> Option<(f64, f64)> {
 fn crossing_pets(out: &Outcome, live: &[usize], outline: &[V2]) -> Vec<f64> {
     const CELL: f64 = 1.0;
     let cell = |x: f64| (x / CELL).floor() as i64;
-    let mut grid: std::collections::HashMap<(i64, i64), Vec<(usize, usize)>> =
-        std::collections::HashMap::new();
+    // The grid cells a segment's bounding box touches.
+    let cells = |w: &[V2]| {
+        let (x0, x1) = (cell(w[0][0].min(w[1][0])), cell(w[0][0].max(w[1][0])));
+        let (y0, y1) = (cell(w[0][1].min(w[1][1])), cell(w[0][1].max(w[1][1])));
+        (x0..=x1).flat_map(move |cx| (y0..=y1).map(move |cy| (cx, cy)))
+    };
     let segs = |i: usize| {
         let s = &out.agents[i].samples[..live[i]];
         s.windows(2).enumerate().filter(|(_, w)| w[0] != w[1])
     };
-    for (i, a) in out.agents.iter().enumerate() {
-        if a.is_pmd {
-            continue;
-        }
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<(usize, usize)>> =
+        std::collections::HashMap::new();
+    for (i, _) in out.agents.iter().enumerate().filter(|(_, a)| !a.is_pmd) {
         for (k, w) in segs(i) {
-            for cx in cell(w[0][0].min(w[1][0]))..=cell(w[0][0].max(w[1][0])) {
-                for cy in cell(w[0][1].min(w[1][1]))..=cell(w[0][1].max(w[1][1])) {
-                    grid.entry((cx, cy)).or_default().push((i, k));
-                }
+            for c in cells(w) {
+                grid.entry(c).or_default().push((i, k));
             }
         }
     }
     let mut pets = Vec::new();
     let mut seen = std::collections::HashSet::new();
-    for (i, a) in out.agents.iter().enumerate() {
-        if !a.is_pmd {
-            continue;
-        }
+    for (i, _) in out.agents.iter().enumerate().filter(|(_, a)| a.is_pmd) {
         for (k, w) in segs(i) {
             seen.clear();
-            for cx in cell(w[0][0].min(w[1][0]))..=cell(w[0][0].max(w[1][0])) {
-                for cy in cell(w[0][1].min(w[1][1]))..=cell(w[0][1].max(w[1][1])) {
-                    for &(j, m) in grid.get(&(cx, cy)).map_or(&[][..], |v| &v[..]) {
-                        if !seen.insert((j, m)) {
-                            continue;
-                        }
-                        let q = &out.agents[j].samples[m..m + 2];
-                        let Some((s, u)) = segment_crossing(w[0], w[1], q[0], q[1]) else {
-                            continue;
-                        };
-                        let at = [
-                            w[0][0] + s * (w[1][0] - w[0][0]),
-                            w[0][1] + s * (w[1][1] - w[0][1]),
-                        ];
-                        if point_in_ring(at, outline) {
-                            let (ti, tj) = ((k as f64 + s) * out.dt, (m as f64 + u) * out.dt);
-                            pets.push((ti - tj).abs());
-                        }
+            for c in cells(w) {
+                for &(j, m) in grid.get(&c).map_or(&[][..], |v| &v[..]) {
+                    if !seen.insert((j, m)) {
+                        continue;
+                    }
+                    let q = &out.agents[j].samples[m..m + 2];
+                    let Some((s, u)) = segment_crossing(w[0], w[1], q[0], q[1]) else {
+                        continue;
+                    };
+                    let at = [
+                        w[0][0] + s * (w[1][0] - w[0][0]),
+                        w[0][1] + s * (w[1][1] - w[0][1]),
+                    ];
+                    if point_in_ring(at, outline) {
+                        let (ti, tj) = ((k as f64 + s) * out.dt, (m as f64 + u) * out.dt);
+                        pets.push((ti - tj).abs());
                     }
                 }
             }
         }
     }
     pets
+}
+
+/// Per agent, how many of its samples are live: an agent that left stops recording, so its
+/// last sample (where it arrived) is not a position it keeps standing at.
+fn live_samples(out: &Outcome) -> Vec<usize> {
+    out.agents
+        .iter()
+        .map(|a| match a.arrival_s {
+            Some(_) => a.samples.len().saturating_sub(1),
+            None => a.samples.len(),
+        })
+        .collect()
 }
 
 /// Computes [`PlaceMetrics`] from a recorded outcome; `outline` is the closed ring.
@@ -669,23 +677,13 @@ pub fn place_metrics(out: &Outcome, outline: &[V2]) -> PlaceMetrics {
         .map(|a| a.samples.len())
         .max()
         .unwrap_or(0);
-    // An agent that left stops recording: it is gone, not standing at its last point, so its
-    // last sample is not "live".
-    let live: Vec<usize> = out
-        .agents
-        .iter()
-        .map(|a| match a.arrival_s {
-            Some(_) => a.samples.len().saturating_sub(1),
-            None => a.samples.len(),
-        })
-        .collect();
+    let live = live_samples(out);
     let desired: Vec<f64> = out
         .agents
         .iter()
         .map(|a| kinds.get(&a.kind).map_or(1.3, |t| t.desired_speed))
         .collect();
     let area = ring_area(outline);
-    let local_r2 = LOCAL_DENSITY_RADIUS_M * LOCAL_DENSITY_RADIUS_M;
     let mut pairs = std::collections::BTreeSet::new();
     let mut below_pp = 0.0;
     let mut closest: Option<f64> = None;
@@ -707,11 +705,11 @@ pub fn place_metrics(out: &Outcome, outline: &[V2]) -> PlaceMetrics {
                 now_inside.push((i, *p));
                 time_inside[i] += out.dt;
                 if let Some(q) = a.samples.get(k + 1).filter(|_| k + 1 < live[i]) {
-                    let v = (q[0] - p[0]).hypot(q[1] - p[1]) / out.dt;
+                    let step = (q[0] - p[0]).hypot(q[1] - p[1]);
                     let m = &mut moved[usize::from(a.is_pmd)];
-                    m.0 += v * out.dt;
+                    m.0 += step;
                     m.1 += out.dt;
-                    if a.is_pmd && v < 0.5 * desired[i] {
+                    if a.is_pmd && step / out.dt < 0.5 * desired[i] {
                         slowed_s += out.dt;
                     }
                 }
@@ -726,12 +724,12 @@ pub fn place_metrics(out: &Outcome, outline: &[V2]) -> PlaceMetrics {
         for x in 0..now_inside.len() {
             for y in x + 1..now_inside.len() {
                 let ((i, p), (j, q)) = (now_inside[x], now_inside[y]);
-                let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
-                if d2 <= local_r2 {
+                let dist = (p[0] - q[0]).hypot(p[1] - q[1]);
+                if dist <= LOCAL_DENSITY_RADIUS_M {
                     near[x] += 1;
                     near[y] += 1;
                 }
-                let gap = (p[0] - q[0]).hypot(p[1] - q[1]) - radius[i] - radius[j];
+                let gap = dist - radius[i] - radius[j];
                 let (pi, pj) = (out.agents[i].is_pmd, out.agents[j].is_pmd);
                 if pi != pj {
                     closest = Some(closest.map_or(gap, |c: f64| c.min(gap)));
@@ -791,7 +789,8 @@ pub fn place_metrics(out: &Outcome, outline: &[V2]) -> PlaceMetrics {
         pmd_slowed_share: (moved[1].1 > 0.0).then(|| slowed_s / moved[1].1),
         mean_density_per_m2: (occupied_steps > 0 && area > 0.0)
             .then(|| inside_sum as f64 / occupied_steps as f64 / area),
-        peak_local_density_per_m2: peak_near as f64 / (std::f64::consts::PI * local_r2),
+        peak_local_density_per_m2: peak_near as f64
+            / (std::f64::consts::PI * LOCAL_DENSITY_RADIUS_M * LOCAL_DENSITY_RADIUS_M),
     }
 }
 
@@ -884,11 +883,7 @@ mod tests {
         let (spec, ring) = l_corridor(720.0, 360.0);
         let scene = build_place_scene(&spec).unwrap();
         let out = crate::run(&scene.scenario, &crate::Limits::default()).unwrap();
-        let live: Vec<usize> = out
-            .agents
-            .iter()
-            .map(|a| a.samples.len() - usize::from(a.arrival_s.is_some()))
-            .collect();
+        let live = live_samples(&out);
         let mut fast = crossing_pets(&out, &live, &ring);
         let mut brute = Vec::new();
         for (i, a) in out.agents.iter().enumerate().filter(|(_, a)| a.is_pmd) {
