@@ -25,6 +25,8 @@ const play = { data: null, run: null, t: 0, end: 0, timer: null, last: 0, centre
 const draft = L.polygon([], { interactive: false, color: '#d73027', weight: 2, dashArray: '4 4', fillOpacity: 0.05, className: 'place-draft' });
 
 const polygonShape = () => $('place-shape').value === 'polygon';
+// The draft is drawn while a polygon is being drawn in the place view.
+const draftWanted = () => placeMode() && polygonShape() && play.corners.length > 0;
 
 /** A map click in the Simulation view while "real place" is chosen: the disc's centre, or the
  * polygon's next corner. */
@@ -42,8 +44,7 @@ function showDraft() {
   const n = play.corners.length;
   draft.setLatLngs(play.corners);
   $('place-corners').textContent = n + (n === 1 ? ' corner' : ' corners') + (n < 3 ? ' (at least 3)' : '');
-  if (n > 0 && polygonShape() && placeMode()) draft.addTo(map);
-  else draft.remove();
+  showLayer(draft, draftWanted());
 }
 
 function clearDraft() {
@@ -261,7 +262,7 @@ function toggle() {
 export function showPlaceLayers(on) {
   showLayer(placeGroup, on && play.data !== null);
   showLayer(agentGroup, on && play.data !== null);
-  showLayer(draft, on && polygonShape() && play.corners.length > 0);
+  showLayer(draft, on && draftWanted());
 }
 
 export function initPlace() {
