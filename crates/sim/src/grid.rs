@@ -16,6 +16,14 @@ pub(crate) struct Grid {
     items: Vec<u32>,
 }
 
+/// `floor(x)` as an integer for finite `x` within i64's range, without the libm call that
+/// `f64::floor` is on baseline x86-64 (no SSE4.1).
+#[inline]
+fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    t - i64::from((t as f64) > x)
+}
+
 /// At most this many cells per item (plus a constant); sparse scenes get larger cells instead.
 const CELLS_PER_ITEM: usize = 4;
 
@@ -85,29 +93,60 @@ impl Grid {
         &self.items
     }
 
-    /// Index ranges into [`Grid::items`] covering the 3 x 3 cells around `p` (one per row).
+    /// Index ranges into [`Grid::items`] covering every cell that meets the disc of radius
+    /// `reach` around `p` (one range per row of cells, each cut to the disc's chord over that
+    /// row; `p`'s row first, then alternately below and above). With cells a fraction of `reach` this visits far fewer items than the 3 x 3 cells
+    /// around `p` with cells of `reach`.
     #[inline]
-    pub(crate) fn row_ranges(&self, p: V2) -> impl Iterator<Item = (usize, usize)> + '_ {
-        let fx = ((p[0] - self.x0) * self.inv).floor();
-        let fy = ((p[1] - self.y0) * self.inv).floor();
-        let ok = fx.is_finite() && fy.is_finite();
-        let (cx, cy) = if ok {
-            (fx as i64, fy as i64)
-        } else {
-            (-10, -10)
-        };
+    pub(crate) fn disc_row_ranges(
+        &self,
+        p: V2,
+        reach: f64,
+    ) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let ok = p[0].is_finite() && p[1].is_finite() && reach.is_finite();
+        let cell = 1.0 / self.inv;
         let (nx, ny) = (self.nx as i64, self.ny as i64);
-        let xa = (cx - 1).max(0);
-        let xb = (cx + 1).min(nx - 1);
-        ((cy - 1).max(0)..=(cy + 1).min(ny - 1))
-            .filter(move |_| ok && xa <= xb)
-            .map(move |y| {
+        let row_of = |y: f64| floor_i64((y - self.y0) * self.inv);
+        let (ya, yb) = if ok {
+            (
+                row_of(p[1] - reach).max(0),
+                row_of(p[1] + reach).min(ny - 1),
+            )
+        } else {
+            (0, -1)
+        };
+        // the receiver's own row first, then outwards (0, -1, +1, -2, ...), so that the nearest
+        // neighbour tends to be met first
+        let cy = if ok {
+            row_of(p[1]).clamp(ya, yb.max(ya))
+        } else {
+            0
+        };
+        let span = (cy - ya).max(yb - cy).max(0);
+        let rows = (0..=2 * span)
+            .map(move |t| {
+                if t % 2 == 1 {
+                    cy - (t + 1) / 2
+                } else {
+                    cy + t / 2
+                }
+            })
+            .filter(move |&y| ya <= y && y <= yb);
+        rows.filter_map(move |y| {
+            // distance from p to the row's band of y values
+            let (lo, hi) = (self.y0 + y as f64 * cell, self.y0 + (y + 1) as f64 * cell);
+            let gap = (lo - p[1]).max(p[1] - hi).max(0.0);
+            let half = (reach * reach - gap * gap).max(0.0).sqrt();
+            let xa = floor_i64((p[0] - half - self.x0) * self.inv).max(0);
+            let xb = floor_i64((p[0] + half - self.x0) * self.inv).min(nx - 1);
+            (xa <= xb).then(|| {
                 let row = y * nx;
                 (
                     self.start[(row + xa) as usize] as usize,
                     self.start[(row + xb) as usize + 1] as usize,
                 )
             })
+        })
     }
 
     /// Call `f` with every item in the 3 x 3 cells around `p`.
@@ -255,6 +294,41 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn disc_rows_find_all_within_reach() {
+        let pts: Vec<V2> = (0..900)
+            .map(|k| {
+                [
+                    (k % 30) as f64 * 0.7 + 0.01 * (k % 7) as f64,
+                    (k / 30) as f64 * 0.9,
+                ]
+            })
+            .collect();
+        let ids: Vec<u32> = (0..900).collect();
+        let reach = 4.0;
+        let fine = Grid::build(&pts, &ids, reach / 4.0);
+        let coarse = Grid::build(&pts, &ids, reach);
+        let (mut visited_fine, mut visited_coarse) = (0, 0);
+        for (i, p) in pts.iter().enumerate() {
+            let mut found = vec![];
+            for (a, b) in fine.disc_row_ranges(*p, reach) {
+                found.extend_from_slice(&fine.items()[a..b]);
+            }
+            visited_fine += found.len();
+            coarse.for_each_near(*p, |_| visited_coarse += 1);
+            for (j, q) in pts.iter().enumerate() {
+                let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+                if d < reach {
+                    assert!(found.contains(&(j as u32)), "{i} {j}");
+                }
+            }
+        }
+        assert!(
+            (visited_fine as f64) < 0.6 * visited_coarse as f64,
+            "{visited_fine} vs {visited_coarse}"
+        );
     }
 
     #[test]

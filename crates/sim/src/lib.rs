@@ -54,11 +54,13 @@
 //!   velocity of 0) means the agent never moves; a radius of 0 is a point body.
 
 pub mod error;
+mod fastmath;
 pub mod forces;
 mod geom;
 mod grid;
 pub mod metrics;
 pub mod outcome;
+mod pair_batch;
 pub mod place_scene;
 pub mod presets;
 pub mod scenario;

@@ -13,6 +13,7 @@ use crate::geom::{V2, add, crossing, dot, nearest_on_segment, norm, normalize, s
 use crate::grid::{Grid, SegmentIndex};
 use crate::metrics::{Acc, PairMin, RunFacts};
 use crate::outcome::{AgentTrack, Outcome};
+use crate::pair_batch::{self, NbColumns, NbSums, Receiver, Scratch};
 use crate::scenario::{Limits, Model, Resolved, Scenario, Section, WAYPOINT_RADIUS_M};
 use crate::types::Factors;
 use crate::{MAX_KINDS, Result, SimError};
@@ -24,7 +25,12 @@ use crate::{MAX_KINDS, Result, SimError};
 /// tolerance for the social force too) once `b >= 0.3 (13.8 + ln 10.5) = 4.85 m`. The test
 /// uses the lower bound `b >= sqrt(d (d - s))` (triangle inequality `|r - s e| >= d - s`),
 /// `d` the centre distance and `s = |v_j| dt_p`.
-const PED_SKIP_B_GRID: f64 = 4.85;
+pub(crate) const PED_SKIP_B_GRID: f64 = 4.85;
+
+/// Grid mode bins agents in cells of this fraction of the cut-off and visits the cells that
+/// meet the cut-off disc: in the 1000-agent corridor 24 % fewer neighbours to test than the
+/// 3 x 3 cells of the cut-off's size.
+const GRID_CELLS_PER_CUTOFF: f64 = 4.0;
 
 /// Below this many agents in the scene the force pass runs on one thread.
 const PAR_MIN_AGENTS: usize = 256;
@@ -107,12 +113,21 @@ pub struct Simulation {
     include_local: bool,
     kind_names: Vec<String>,
     kind_of: Vec<usize>,
+    /// The kinds (indices into `kind_names`) that have at least one agent.
+    kinds_present: Vec<usize>,
     /// Walls binned with a reach of the largest radius plus one step at the largest speed: the
     /// walls an agent may touch within a step (contact forces, overlap metrics).
     contact_walls: SegmentIndex,
     /// Largest body radius, m, and largest speed cap, m/s.
     max_r: f64,
     max_vmax: f64,
+    /// Grid mode of the `paper` model through [`crate::pair_batch`] (default) rather than the
+    /// pair-by-pair loop.
+    batched_pairs: bool,
+    /// Neighbours column-wise for the batched pass (kept to reuse its allocation).
+    cols: NbColumns,
+    /// Centre distance beyond which no pedestrian potential is evaluated in this step, m.
+    ped_reach: f64,
 }
 
 impl Simulation {
@@ -177,6 +192,9 @@ impl Simulation {
             contact_walls,
             max_r,
             max_vmax,
+            batched_pairs: true,
+            cols: NbColumns::default(),
+            ped_reach: f64::INFINITY,
             model: s.model,
             n,
             tracks: pos.iter().map(|p| vec![*p]).collect(),
@@ -226,6 +244,12 @@ impl Simulation {
             include_local: s.include_local,
             kind_names: r.kind_names.clone(),
             kind_of: r.kind_idx.clone(),
+            kinds_present: {
+                let mut k = r.kind_idx.clone();
+                k.sort_unstable();
+                k.dedup();
+                k
+            },
             r,
         };
         for i in 0..n {
@@ -252,6 +276,14 @@ impl Simulation {
             add(a, scale(u, r)),
             sub(b, scale(u, r)),
         ))
+    }
+
+    /// Evaluate the `paper` model's agent-agent terms in grid mode batched, row by row
+    /// (`true`, the default, see [`crate::pair_batch`]) or pair by pair (`false`, the
+    /// reference it is checked against). The two agree to about 1e-14 relative per pair;
+    /// for benchmarks and cross-checks.
+    pub fn set_batched_pairs(&mut self, on: bool) {
+        self.batched_pairs = on;
     }
 
     /// Turn trajectory recording off (benchmarks); metrics are still gathered.
@@ -588,7 +620,11 @@ impl Simulation {
         let grid = if self.r.exact {
             None
         } else {
-            Some(Grid::build(&self.pos, &self.ids, self.r.cutoff))
+            Some(Grid::build(
+                &self.pos,
+                &self.ids,
+                self.r.cutoff / GRID_CELLS_PER_CUTOFF,
+            ))
         };
         let order: &[u32] = match &grid {
             Some(g) => g.items(),
@@ -608,25 +644,41 @@ impl Simulation {
                 }
             })
             .collect();
+        let batched = self.batched_pairs && self.model == Model::Paper && grid.is_some();
+        let mut cols = std::mem::take(&mut self.cols);
+        cols.clear();
+        if batched {
+            let mut top = 0.0f64;
+            for nb in &nbs {
+                cols.push(nb.p, nb.v, nb.e, nb.speed, nb.idx, nb.kind);
+                top = top.max(nb.speed);
+            }
+            self.ped_reach = pair_batch::ped_reach(top);
+        }
         let mut buf = std::mem::take(&mut self.buf);
         {
             let this = &*self;
             let g = grid.as_ref();
             let nbs = &nbs[..];
+            let c = batched.then_some(&cols);
             if this.ids.len() >= PAR_MIN_AGENTS {
                 this.ids
                     .par_iter()
-                    .map(|&i| this.agent_pass(i as usize, g, nbs))
+                    .map_init(Scratch::default, |scratch, &i| {
+                        this.agent_pass(i as usize, g, nbs, c, scratch)
+                    })
                     .collect_into_vec(&mut buf);
             } else {
+                let mut scratch = Scratch::default();
                 buf.clear();
                 buf.extend(
                     this.ids
                         .iter()
-                        .map(|&i| this.agent_pass(i as usize, g, nbs)),
+                        .map(|&i| this.agent_pass(i as usize, g, nbs, c, &mut scratch)),
                 );
             }
         }
+        self.cols = cols;
         // group forces, in pysocialforce's order (coherence, repulsion, gaze)
         let mut force: Vec<V2> = vec![[0.0; 2]; self.n];
         for (k, &i) in self.ids.iter().enumerate() {
@@ -653,21 +705,14 @@ impl Simulation {
         }
     }
 
-    /// Forces from neighbours and environment on agent `i` (without group forces), plus the
-    /// nearest-neighbour data for the metrics.
-    fn agent_pass(&self, i: usize, grid: Option<&Grid>, nbs: &[Nb]) -> PassOut {
-        let mut out = PassOut {
-            f: [0.0; 2],
-            near: [f64::INFINITY; MAX_KINDS],
-            nearest: (f64::INFINITY, u32::MAX),
-        };
+    /// The neighbour terms of agent `i`, pair by pair (exact mode, the `pysocialforce` model,
+    /// and the grid mode's fallback when two agents coincide); only the distances when
+    /// `frozen`.
+    fn neighbour_sums(&self, i: usize, grid: Option<&Grid>, nbs: &[Nb], frozen: bool) -> NbSums {
+        let mut out = NbSums::empty();
         let p_i = self.pos[i];
         let v_i = self.vel[i];
         let cut2 = self.r.cutoff * self.r.cutoff;
-        let frozen = match self.model {
-            Model::Paper => self.arrival[i].is_some(),
-            Model::Pysocialforce => norm(sub(self.goal[i], p_i)) < pysf::FREEZE_DISTANCE,
-        };
         let mut soc = [0.0f64; 2];
         let mut rep = [0.0f64; 2];
         let paper_model = self.model == Model::Paper;
@@ -740,7 +785,7 @@ impl Simulation {
         };
         match grid {
             Some(g) => {
-                for (a, b) in g.row_ranges(p_i) {
+                for (a, b) in g.disc_row_ranges(p_i, self.r.cutoff) {
                     for nb in &nbs[a..b] {
                         visit(nb);
                     }
@@ -752,6 +797,68 @@ impl Simulation {
                 }
             }
         }
+        out.soc = soc;
+        out.rep = rep;
+        out
+    }
+
+    /// The neighbour terms of agent `i` in grid mode, row by row through
+    /// [`crate::pair_batch`]; `None` when another agent stands exactly on `i` (the scalar loop
+    /// has the rule for that).
+    fn neighbour_sums_batched(
+        &self,
+        i: usize,
+        grid: &Grid,
+        cols: &NbColumns,
+        scratch: &mut Scratch,
+    ) -> Option<NbSums> {
+        let rc = Receiver {
+            p: self.pos[i],
+            v: self.vel[i],
+            e: self.edir[i],
+            cut2: self.r.cutoff * self.r.cutoff,
+            lambda: self.anisotropy.unwrap_or(1.0),
+        };
+        // the pedestrian potential reaches less far (see pair_batch::ped_reach)
+        let ped = self.ped_reach.min(self.r.cutoff);
+        pair_batch::neighbour_sums(
+            &rc,
+            cols,
+            &self.kinds_present,
+            grid.disc_row_ranges(rc.p, self.r.cutoff),
+            grid.disc_row_ranges(rc.p, ped),
+            scratch,
+        )
+    }
+
+    /// Forces from neighbours and environment on agent `i` (without group forces), plus the
+    /// nearest-neighbour data for the metrics. `cols` (the neighbours column-wise, in grid
+    /// order) selects the batched pass of [`crate::pair_batch`].
+    fn agent_pass(
+        &self,
+        i: usize,
+        grid: Option<&Grid>,
+        nbs: &[Nb],
+        cols: Option<&NbColumns>,
+        scratch: &mut Scratch,
+    ) -> PassOut {
+        let p_i = self.pos[i];
+        let v_i = self.vel[i];
+        let frozen = match self.model {
+            Model::Paper => self.arrival[i].is_some(),
+            Model::Pysocialforce => norm(sub(self.goal[i], p_i)) < pysf::FREEZE_DISTANCE,
+        };
+        let batched = match (grid, cols) {
+            (Some(g), Some(c)) => self.neighbour_sums_batched(i, g, c, scratch),
+            _ => None,
+        };
+        let sums = batched.unwrap_or_else(|| self.neighbour_sums(i, grid, nbs, frozen));
+        let mut out = PassOut {
+            f: [0.0; 2],
+            near: sums.near,
+            nearest: sums.nearest,
+        };
+        let (soc, rep) = (sums.soc, sums.rep);
         if frozen {
             return out;
         }

@@ -58,6 +58,56 @@ fn grid_with_large_cutoff_matches_exact() {
     }
 }
 
+/// The grid mode's batched neighbour pass (`pair_batch`, branch-free with polynomial `exp` and
+/// `atan2`) gives the forces of the pair-by-pair loop, in a crowd of mixed kinds, in the
+/// bidirectional corridor with and without anisotropy, with an agent standing exactly on
+/// another (the batched pass hands that agent to the pair loop) and with arrived agents.
+#[test]
+fn batched_pair_pass_matches_pair_by_pair() {
+    use shyway_sim::Simulation;
+    let mut cases = vec![
+        ("crowd", presets::crowd(400, 7, Model::Paper)),
+        (
+            "corridor",
+            presets::corridor(600, 60.0, 10.0, 1, true, Model::Paper),
+        ),
+    ];
+    let mut aniso = cases[1].1.clone();
+    aniso.anisotropy = Some(0.5);
+    cases.push(("corridor, anisotropy 0.5", aniso));
+    let mut tie = cases[0].1.clone();
+    tie.agents[1].position = tie.agents[0].position;
+    tie.agents[1].velocity = tie.agents[0].velocity;
+    cases.push(("crowd, two agents on one spot", tie));
+    let mut arrived = cases[1].1.clone();
+    for a in arrived.agents.iter_mut().take(50) {
+        a.goal = a.position;
+    }
+    cases.push(("corridor, 50 arrived", arrived));
+    for ((name, mut s), steps) in cases.into_iter().flat_map(|c| [(c.clone(), 0), (c, 15)]) {
+        s.neighbours.mode = NeighbourMode::Grid;
+        let mut sim = Simulation::new(&s, &Limits::unlimited()).unwrap();
+        sim.set_recording(false);
+        for _ in 0..steps {
+            sim.step();
+        }
+        let name = format!("{name}, after {steps} steps");
+        sim.set_batched_pairs(false);
+        let pair = sim.forces();
+        sim.set_batched_pairs(true);
+        let batched = sim.forces();
+        let (mut worst, mut scale) = (0.0f64, 0.0f64);
+        for (a, b) in pair.iter().zip(&batched) {
+            worst = worst.max((a[0] - b[0]).abs().max((a[1] - b[1]).abs()));
+            scale = scale.max(a[0].abs().max(a[1].abs()));
+        }
+        assert!(scale > 0.1, "{name}: forces act ({scale})");
+        eprintln!("{name}: max |dF| {worst:.2e} of forces up to {scale:.2} m/s^2");
+        // polynomial exp / atan2 (1e-11 relative) and reassociated sums
+        assert!(worst < 1e-9, "{name}: max |dF| {worst:e} m/s^2");
+    }
+}
+
 #[test]
 fn geojson_shape() {
     let out = run(&small(), &Limits::default()).unwrap();
