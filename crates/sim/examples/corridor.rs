@@ -5,9 +5,10 @@
 //!   density in the box x in [45, 55] m over t in [5, 25] s (the box stays inside the crowd, its
 //!   density stays within ~10 % of the initial one). Prints `rho_init rho_box speed flow` per
 //!   line, as JSON with `--json`.
-//! * `bench N T [CUTOFF]`: N pedestrians (default 1000) in a 100 m x 10 m corridor, bidirectional
-//!   (checkerboard start), simulated for T s (default 20): wall time per simulated second and
-//!   the deepest overlap (CUTOFF: the grid cut-off, default 10 m).
+//! * `bench N T [CUTOFF] [--batched-only]`: N pedestrians (default 1000) in a 100 m x 10 m
+//!   corridor, bidirectional (checkerboard start), simulated for T s (default 20): wall time per
+//!   simulated second and the deepest overlap (CUTOFF: the grid cut-off, default 10 m), with the
+//!   batched neighbour pass and then with the pair loop, and their ratio.
 //!
 //! * `scenario N L W BIDIR`: the corridor scenario as JSON (for the JuPedSim script);
 //!   `fd-scenario RHO`: the fundamental-diagram corridor at density RHO;
@@ -151,22 +152,36 @@ fn main() {
             if let Some(c) = args.get(4).and_then(|a| a.parse().ok()) {
                 s.neighbours.cutoff_m = c;
             }
-            let mut sim = Simulation::new(&s, &Limits::unlimited()).expect("scenario");
-            sim.set_recording(false);
-            let t0 = Instant::now();
-            while sim.step() {}
-            let wall = t0.elapsed().as_secs_f64();
-            let out = sim.finish();
-            let o = &out.metrics.overlap;
-            println!(
-                "agents {n} sim_s {t} dt {} wall_s {wall:.3} wall_per_sim_s {:.4} deepest_agent_m {:.4} deepest_wall_m {:.4} agent_contact_s {:.1} arrived {}",
-                out.dt,
-                wall / out.metrics.sim_time_s,
-                o.deepest_agent_m,
-                o.deepest_wall_m,
-                o.agent_contact_s,
-                out.metrics.arrived
-            );
+            // the batched neighbour pass (the default) and the pair loop it replaced, side by
+            // side in one run (`--batched-only` skips the second)
+            let mut walls = Vec::new();
+            for batched in [true, false] {
+                if !batched && args.iter().any(|a| a == "--batched-only") {
+                    break;
+                }
+                let mut sim = Simulation::new(&s, &Limits::unlimited()).expect("scenario");
+                sim.set_recording(false);
+                sim.set_batched_pairs(batched);
+                let t0 = Instant::now();
+                while sim.step() {}
+                let wall = t0.elapsed().as_secs_f64();
+                let out = sim.finish();
+                let o = &out.metrics.overlap;
+                let per = wall / out.metrics.sim_time_s;
+                walls.push(per);
+                println!(
+                    "{} agents {n} sim_s {t} dt {} wall_s {wall:.3} wall_per_sim_s {per:.4} deepest_agent_m {:.4} deepest_wall_m {:.4} agent_contact_s {:.1} arrived {}",
+                    if batched { "batched  " } else { "pair-loop" },
+                    out.dt,
+                    o.deepest_agent_m,
+                    o.deepest_wall_m,
+                    o.agent_contact_s,
+                    out.metrics.arrived
+                );
+            }
+            if let [b, p] = walls[..] {
+                println!("pair-loop / batched wall time: {:.2}", p / b);
+            }
         }
         _ => {
             let json = args.iter().any(|a| a == "--json");

@@ -95,7 +95,7 @@ impl Grid {
 
     /// Index ranges into [`Grid::items`] covering every cell that meets the disc of radius
     /// `reach` around `p` (one range per row of cells, each cut to the disc's chord over that
-    /// row; `p`'s row first, then alternately below and above). With cells a fraction of `reach` this visits far fewer items than the 3 x 3 cells
+    /// row). With cells a fraction of `reach` this visits far fewer items than the 3 x 3 cells
     /// around `p` with cells of `reach`.
     #[inline]
     pub(crate) fn disc_row_ranges(
@@ -115,24 +115,7 @@ impl Grid {
         } else {
             (0, -1)
         };
-        // the receiver's own row first, then outwards (0, -1, +1, -2, ...), so that the nearest
-        // neighbour tends to be met first
-        let cy = if ok {
-            row_of(p[1]).clamp(ya, yb.max(ya))
-        } else {
-            0
-        };
-        let span = (cy - ya).max(yb - cy).max(0);
-        let rows = (0..=2 * span)
-            .map(move |t| {
-                if t % 2 == 1 {
-                    cy - (t + 1) / 2
-                } else {
-                    cy + t / 2
-                }
-            })
-            .filter(move |&y| ya <= y && y <= yb);
-        rows.filter_map(move |y| {
+        (ya..=yb).filter_map(move |y| {
             // distance from p to the row's band of y values
             let (lo, hi) = (self.y0 + y as f64 * cell, self.y0 + (y + 1) as f64 * cell);
             let gap = (lo - p[1]).max(p[1] - hi).max(0.0);

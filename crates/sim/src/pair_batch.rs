@@ -138,7 +138,7 @@ pub(crate) fn neighbour_sums(
     scratch: &mut Scratch,
 ) -> Option<NbSums> {
     let mut sums = NbSums::empty();
-    scratch.gather(nb, social);
+    scratch.gather(nb, social, Need::Social);
     let Scratch { cand, x, y, dist } = scratch;
     social_block(rc, cand.block(), x, y, dist);
     sums.soc = sum4(x, y);
@@ -166,7 +166,7 @@ pub(crate) fn neighbour_sums(
             }
         }
     }
-    scratch.gather(nb, ped);
+    scratch.gather(nb, ped, Need::Ped);
     let Scratch { cand, x, y, .. } = scratch;
     ped_block(rc, cand.block(), x, y);
     sums.rep = sum4(x, y);
@@ -174,20 +174,29 @@ pub(crate) fn neighbour_sums(
 }
 
 impl Scratch {
-    /// Copy the neighbours in `ranges` of `nb` into `self.cand` and size the outputs.
-    fn gather(&mut self, nb: &NbColumns, ranges: impl Iterator<Item = (usize, usize)>) {
+    /// Copy the neighbours in `ranges` of `nb` into `self.cand` and size the outputs: the
+    /// columns the social kernel reads (`Need::Social`: positions, velocities, kinds and
+    /// indices) or those of the pedestrian potential (`Need::Ped`: positions, desired
+    /// directions, speeds).
+    fn gather(&mut self, nb: &NbColumns, ranges: impl Iterator<Item = (usize, usize)>, need: Need) {
         let c = &mut self.cand;
         c.clear();
         for (a, b) in ranges {
             c.px.extend_from_slice(&nb.px[a..b]);
             c.py.extend_from_slice(&nb.py[a..b]);
-            c.vx.extend_from_slice(&nb.vx[a..b]);
-            c.vy.extend_from_slice(&nb.vy[a..b]);
-            c.ex.extend_from_slice(&nb.ex[a..b]);
-            c.ey.extend_from_slice(&nb.ey[a..b]);
-            c.speed.extend_from_slice(&nb.speed[a..b]);
-            c.idx.extend_from_slice(&nb.idx[a..b]);
-            c.kind.extend_from_slice(&nb.kind[a..b]);
+            match need {
+                Need::Social => {
+                    c.vx.extend_from_slice(&nb.vx[a..b]);
+                    c.vy.extend_from_slice(&nb.vy[a..b]);
+                    c.idx.extend_from_slice(&nb.idx[a..b]);
+                    c.kind.extend_from_slice(&nb.kind[a..b]);
+                }
+                Need::Ped => {
+                    c.ex.extend_from_slice(&nb.ex[a..b]);
+                    c.ey.extend_from_slice(&nb.ey[a..b]);
+                    c.speed.extend_from_slice(&nb.speed[a..b]);
+                }
+            }
         }
         let n = c.px.len();
         // every element is overwritten by the kernels: no need to clear
@@ -197,7 +206,15 @@ impl Scratch {
     }
 }
 
+/// Which columns a kernel reads.
+#[derive(Debug, Clone, Copy)]
+enum Need {
+    Social,
+    Ped,
+}
+
 impl NbColumns {
+    /// The columns as a block; the ones not gathered are empty (the kernels do not read them).
     fn block(&self) -> Block<'_> {
         Block {
             px: &self.px,
