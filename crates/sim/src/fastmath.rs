@@ -38,11 +38,13 @@ pub(crate) fn exp(x: f64) -> f64 {
     let t = x * LOG2_E + ROUND_MAGIC;
     let k = t - ROUND_MAGIC;
     let r = (x - k * LN2_HI) - k * LN2_LO;
-    let mut p = INV_FACT[7];
-    for &c in INV_FACT[..7].iter().rev() {
-        p = p * r + c;
-    }
-    let p = 1.0 + r + r * r * p;
+    // Estrin's scheme: three levels instead of Horner's seven (the kernels are latency-bound)
+    let c = &INV_FACT;
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let p03 = (c[0] + c[1] * r) + (c[2] + c[3] * r) * r2;
+    let p47 = (c[4] + c[5] * r) + (c[6] + c[7] * r) * r2;
+    let p = 1.0 + r + r2 * (p03 + p47 * r4);
     let ki = (t.to_bits() as i64).wrapping_sub(ROUND_MAGIC.to_bits() as i64);
     let scale = f64::from_bits(((ki + 1023) as u64) << 52);
     p * scale
@@ -75,11 +77,13 @@ pub(crate) fn angle(y: f64, x: f64) -> f64 {
     let den = if big { lo + hi } else { hi };
     let u = if hi > 0.0 { num / den } else { 0.0 };
     let z = u * u;
-    let mut p = ATAN_P[6];
-    for &c in ATAN_P[..6].iter().rev() {
-        p = p * z + c;
-    }
-    let a = u + u * z * p;
+    // Estrin's scheme, as in `exp`
+    let c = &ATAN_P;
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let p03 = (c[0] + c[1] * z) + (c[2] + c[3] * z) * z2;
+    let p46 = (c[4] + c[5] * z) + c[6] * z2;
+    let a = u + u * z * (p03 + p46 * z4);
     let a = if big { FRAC_PI_4 + a } else { a };
     let a = if ay > ax { FRAC_PI_2 - a } else { a };
     let a = if x < 0.0 { PI - a } else { a };
