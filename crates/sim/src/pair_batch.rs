@@ -339,6 +339,22 @@ simd_dispatch!(ped_block, ped_block_avx512, ped_block_avx2, ped_kernel,
 /// the centre distances into `odist` (infinite beyond the cut-off).
 #[inline(always)]
 fn social_kernel(rc: &Receiver, row: Block<'_>, ox: &mut [f64], oy: &mut [f64], odist: &mut [f64]) {
+    // without anisotropy the weight is 1 and its division is left out (same results)
+    if rc.lambda == 1.0 {
+        social_terms::<false>(rc, row, ox, oy, odist)
+    } else {
+        social_terms::<true>(rc, row, ox, oy, odist)
+    }
+}
+
+#[inline(always)]
+fn social_terms<const ANISOTROPIC: bool>(
+    rc: &Receiver,
+    row: Block<'_>,
+    ox: &mut [f64],
+    oy: &mut [f64],
+    odist: &mut [f64],
+) {
     use pysf::{GAMMA, LAMBDA, N, N_PRIME};
     let n = row.px.len();
     let (px, py, vx, vy) = (&row.px[..n], &row.py[..n], &row.vx[..n], &row.vy[..n]);
@@ -360,8 +376,12 @@ fn social_kernel(rc: &Receiver, row: Block<'_>, ox: &mut [f64], oy: &mut [f64], 
         // decided by the rounding of `c`.
         let ddx = dx / dist;
         let ddy = dy / dist;
-        // Helbing & Johansson 2009 weight (1 when lambda = 1)
-        let w = lam + (1.0 - lam) * (1.0 - (dx * eix + dy * eiy) / dist) / 2.0;
+        // Helbing & Johansson 2009 weight
+        let w = if ANISOTROPIC {
+            lam + (1.0 - lam) * (1.0 - (dx * eix + dy * eiy) / dist) / 2.0
+        } else {
+            1.0
+        };
         let ivx = LAMBDA * -(vix - vx[k]) + ddx;
         let ivy = LAMBDA * -(viy - vy[k]) + ddy;
         let il = (ivx * ivx + ivy * ivy).sqrt();
@@ -403,6 +423,20 @@ fn social_kernel(rc: &Receiver, row: Block<'_>, ox: &mut [f64], oy: &mut [f64], 
 /// applied).
 #[inline(always)]
 fn ped_kernel(rc: &Receiver, row: Block<'_>, ox: &mut [f64], oy: &mut [f64]) {
+    if rc.lambda == 1.0 {
+        ped_terms::<false>(rc, row, ox, oy)
+    } else {
+        ped_terms::<true>(rc, row, ox, oy)
+    }
+}
+
+#[inline(always)]
+fn ped_terms<const ANISOTROPIC: bool>(
+    rc: &Receiver,
+    row: Block<'_>,
+    ox: &mut [f64],
+    oy: &mut [f64],
+) {
     use paper::{FOV_OUT, PED_STEP_S, SIGMA, V0};
     let n = row.px.len();
     let (px, py) = (&row.px[..n], &row.py[..n]);
@@ -421,7 +455,11 @@ fn ped_kernel(rc: &Receiver, row: Block<'_>, ox: &mut [f64], oy: &mut [f64]) {
         let inv_dist = 1.0 / dist;
         let ddx = dx * inv_dist;
         let ddy = dy * inv_dist;
-        let w = lam + (1.0 - lam) * (1.0 - (dx * eix + dy * eiy) * inv_dist) * 0.5;
+        let w = if ANISOTROPIC {
+            lam + (1.0 - lam) * (1.0 - (dx * eix + dy * eiy) * inv_dist) * 0.5
+        } else {
+            1.0
+        };
         let s = sp[k] * PED_STEP_S;
         let far = s <= skip_b && dist > s && dist * (dist - s) > skip_b * skip_b;
         let yx = dx - ex[k] * s;
