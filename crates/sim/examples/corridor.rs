@@ -180,7 +180,11 @@ fn main() {
                 );
             }
             if let [b, p] = walls[..] {
-                println!("pair-loop / batched wall time: {:.2}", p / b);
+                println!(
+                    "pair-loop / batched wall time: {:.2} (batched kernels: {:?})",
+                    p / b,
+                    shyway_sim::simd_level()
+                );
             }
         }
         _ => {

@@ -72,6 +72,7 @@ pub use error::{Result, SimError};
 pub use geom::V2;
 pub use metrics::Metrics;
 pub use outcome::{AgentTrack, Outcome, local_to_lonlat};
+pub use pair_batch::{SimdLevel, simd_level};
 pub use scenario::{
     AgentSpec, DEFAULT_CUTOFF_M, DEFAULT_DT_PAPER, Limits, Model, NeighbourMode, Neighbours,
     ObstacleOrder, Scenario, Section,

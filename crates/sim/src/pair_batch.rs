@@ -1,13 +1,17 @@
-//! The `paper` model's agent-agent terms in grid mode, one cell row of neighbours at a time.
+//! The `paper` model's agent-agent terms in grid mode, a block of neighbours at a time.
 //!
 //! The scalar neighbour loop of the simulation evaluates the Moussaid 2009 social force and the
 //! pedestrian potential (eq. 6) pair by pair with early exits and libm calls; most of its time
-//! went to branches and to `atan2` / `exp`. Here the same arithmetic runs over a row of
-//! neighbours stored column-wise ([`NbColumns`]) without a branch: every pair is evaluated and
-//! the pairs that the scalar loop skips (beyond the cut-off, below the grid mode's tolerance
-//! `e^-SKIP_GRID`, the agent itself) are masked to zero, so the compiler can vectorise the
-//! loop. `exp` and `atan2` come from [`crate::fastmath`]. The result equals the scalar loop's to
-//! about 1e-14 relative per pair (test `batched_terms_match_scalar` in the simulation).
+//! went to branches and to `atan2` / `exp`. Here an agent's candidates (the grid cells that
+//! meet its cut-off disc) are gathered column-wise into one block and the same arithmetic runs
+//! over it without a branch: every pair is evaluated and the pairs that the scalar loop skips
+//! (beyond the cut-off, below the grid mode's tolerance `e^-SKIP_GRID`, the agent itself) are
+//! masked to zero, so the compiler vectorises the loop; `exp` and `atan2` come from
+//! [`crate::fastmath`]. The kernels are compiled three times (baseline, AVX2, AVX-512F) and
+//! the widest the CPU has runs ([`simd_level`]); the results are the same bit for bit. The
+//! simulation uses this pass where the CPU has AVX2: with two lanes it is slower than the pair
+//! loop. The forces equal the pair loop's to about 3e-11 m/s^2 per agent (test
+//! `batched_pair_pass_matches_pair_by_pair`).
 
 use crate::forces::{SKIP_GRID, paper, pysf};
 use crate::geom::V2;
@@ -286,32 +290,61 @@ struct Block<'a> {
     sp: &'a [f64],
 }
 
-/// `fn $name(args)` runs `$body(args)` compiled for AVX2 where the CPU has it (four lanes
-/// instead of SSE2's two). The kernels use the same IEEE operations lane by lane either way (no
-/// fused multiply-add), so the results are the same bit for bit (test
+/// The widest vector instructions the kernels use: what the CPU has, capped by the environment
+/// variable `SHYWAY_SIM_SIMD` (`sse2`, `avx2` or `avx512`; for benchmarks of each on one
+/// machine). Read once.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum SimdLevel {
+    /// x86-64's baseline (two f64 lanes), or no x86 at all
+    Sse2,
+    /// four lanes
+    Avx2,
+    /// eight lanes
+    Avx512,
+}
+
+/// The [`SimdLevel`] in use.
+pub fn simd_level() -> SimdLevel {
+    static LEVEL: std::sync::OnceLock<SimdLevel> = std::sync::OnceLock::new();
+    *LEVEL.get_or_init(|| {
+        #[allow(unused_mut)]
+        let mut cpu = SimdLevel::Sse2;
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                cpu = SimdLevel::Avx512;
+            } else if std::arch::is_x86_feature_detected!("avx2") {
+                cpu = SimdLevel::Avx2;
+            }
+        }
+        let cap = match std::env::var("SHYWAY_SIM_SIMD").as_deref() {
+            Ok("sse2") => SimdLevel::Sse2,
+            Ok("avx2") => SimdLevel::Avx2,
+            _ => SimdLevel::Avx512,
+        };
+        cpu.min(cap)
+    })
+}
+
+/// `fn $name(args)` runs `$body(args)` compiled for the [`simd_level`] (AVX-512F, AVX2, or
+/// the baseline). The kernels use the same IEEE operations lane by lane whatever the width
+/// (no fused multiply-add), so the results are the same bit for bit (test
 /// `avx2_and_sse2_agree_bit_for_bit`).
 macro_rules! simd_dispatch {
     ($name:ident, $avx512:ident, $avx2:ident, $body:ident, ($($arg:ident: $ty:ty),*)) => {
         fn $name($($arg: $ty),*) {
             #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                // SAFETY: as below, for AVX-512F.
+            match simd_level() {
+                // SAFETY: `simd_level` returns `Avx512` only when the CPU supports AVX-512F and
+                // `Avx2` only when it supports AVX2 (runtime detection), the only requirements
+                // of the `#[target_feature]` functions, whose bodies are safe Rust.
                 #[allow(unsafe_code)]
-                unsafe {
-                    $avx512($($arg),*)
-                };
-                return;
-            }
-            #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports AVX2 (checked on the line above), the only
-                // requirement of the `#[target_feature]` function, whose body is safe Rust.
+                SimdLevel::Avx512 => unsafe { $avx512($($arg),*) },
                 #[allow(unsafe_code)]
-                unsafe {
-                    $avx2($($arg),*)
-                };
-                return;
+                SimdLevel::Avx2 => unsafe { $avx2($($arg),*) },
+                SimdLevel::Sse2 => $body($($arg),*),
             }
+            #[cfg(not(target_arch = "x86_64"))]
             $body($($arg),*)
         }
 

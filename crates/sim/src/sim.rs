@@ -121,8 +121,8 @@ pub struct Simulation {
     /// Largest body radius, m, and largest speed cap, m/s.
     max_r: f64,
     max_vmax: f64,
-    /// Grid mode of the `paper` model through [`crate::pair_batch`] (default) rather than the
-    /// pair-by-pair loop.
+    /// Grid mode of the `paper` model through [`crate::pair_batch`] rather than the pair-by-pair
+    /// loop (default where the CPU has AVX2).
     batched_pairs: bool,
     /// Neighbours column-wise for the batched pass (kept to reuse its allocation).
     cols: NbColumns,
@@ -192,7 +192,10 @@ impl Simulation {
             contact_walls,
             max_r,
             max_vmax,
-            batched_pairs: true,
+            // with two f64 lanes the batched pass, which evaluates every pair in full, is
+            // slower than the pair loop with its early exits (measured 0.11 vs 0.077 s per
+            // simulated s in the 1000-agent corridor)
+            batched_pairs: pair_batch::simd_level() >= pair_batch::SimdLevel::Avx2,
             cols: NbColumns::default(),
             ped_reach: f64::INFINITY,
             model: s.model,
@@ -278,10 +281,10 @@ impl Simulation {
         ))
     }
 
-    /// Evaluate the `paper` model's agent-agent terms in grid mode batched, row by row
-    /// (`true`, the default, see [`crate::pair_batch`]) or pair by pair (`false`, the
-    /// reference it is checked against). The two agree to about 1e-14 relative per pair;
-    /// for benchmarks and cross-checks.
+    /// Evaluate the `paper` model's agent-agent terms in grid mode batched (`true`, the default
+    /// where the CPU has AVX2 or AVX-512, see [`crate::simd_level`]) or pair by pair (`false`,
+    /// the reference it is checked against, and the default elsewhere). The two agree to about
+    /// 3e-11 m/s^2 per agent; for benchmarks and cross-checks.
     pub fn set_batched_pairs(&mut self, on: bool) {
         self.batched_pairs = on;
     }
