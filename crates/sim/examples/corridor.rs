@@ -5,10 +5,11 @@
 //!   density in the box x in [45, 55] m over t in [5, 25] s (the box stays inside the crowd, its
 //!   density stays within ~10 % of the initial one). Prints `rho_init rho_box speed flow` per
 //!   line, as JSON with `--json`.
-//! * `bench N T [CUTOFF] [--batched-only]`: N pedestrians (default 1000) in a 100 m x 10 m
-//!   corridor, bidirectional (checkerboard start), simulated for T s (default 20): wall time per
-//!   simulated second and the deepest overlap (CUTOFF: the grid cut-off, default 10 m), with the
-//!   batched neighbour pass and then with the pair loop, and their ratio.
+//! * `bench N T [CUTOFF] [--batched-only | --pair-loop-only]`: N pedestrians (default 1000) in
+//!   a 100 m x 10 m corridor, bidirectional (checkerboard start), simulated for T s (default
+//!   20): wall time per simulated second and the deepest overlap (CUTOFF: the grid cut-off,
+//!   default 10 m), with the batched neighbour pass and then with the pair loop, and their
+//!   ratio (`tests/reference/sim/speed_table.py` runs it beside JuPedSim).
 //!
 //! * `scenario N L W BIDIR`: the corridor scenario as JSON (for the JuPedSim script);
 //!   `fd-scenario RHO`: the fundamental-diagram corridor at density RHO;
@@ -155,9 +156,10 @@ fn main() {
             // the batched neighbour pass (the default) and the pair loop it replaced, side by
             // side in one run (`--batched-only` skips the second)
             let mut walls = Vec::new();
+            let only = |flag: &str| args.iter().any(|a| a == flag);
             for batched in [true, false] {
-                if !batched && args.iter().any(|a| a == "--batched-only") {
-                    break;
+                if (!batched && only("--batched-only")) || (batched && only("--pair-loop-only")) {
+                    continue;
                 }
                 let mut sim = Simulation::new(&s, &Limits::unlimited()).expect("scenario");
                 sim.set_recording(false);
@@ -171,7 +173,11 @@ fn main() {
                 walls.push(per);
                 println!(
                     "{} agents {n} sim_s {t} dt {} wall_s {wall:.3} wall_per_sim_s {per:.4} deepest_agent_m {:.4} deepest_wall_m {:.4} agent_contact_s {:.1} arrived {}",
-                    if batched { "batched  " } else { "pair-loop" },
+                    if batched {
+                        format!("batched ({:?})", shyway_sim::simd_level())
+                    } else {
+                        "pair-loop".to_string()
+                    },
                     out.dt,
                     o.deepest_agent_m,
                     o.deepest_wall_m,
@@ -180,11 +186,7 @@ fn main() {
                 );
             }
             if let [b, p] = walls[..] {
-                println!(
-                    "pair-loop / batched wall time: {:.2} (batched kernels: {:?})",
-                    p / b,
-                    shyway_sim::simd_level()
-                );
+                println!("pair-loop / batched wall time: {:.2}", p / b);
             }
         }
         _ => {
