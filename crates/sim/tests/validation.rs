@@ -8,7 +8,7 @@
 //! density.
 
 use shyway_sim::presets::fd_corridor;
-use shyway_sim::{Limits, run};
+use shyway_sim::{Limits, Outcome, run};
 
 /// The anisotropy used for the validation (docs/simulation-validation.md).
 const LAMBDA: f64 = 0.5;
@@ -18,15 +18,27 @@ fn weidmann(rho: f64) -> f64 {
     1.34 * (1.0 - (-1.913 * (1.0 / rho - 1.0 / 5.4)).exp())
 }
 
-/// (box density 1/m^2, mean speed m/s) at initial density `rho`.
-fn fd_point(rho: f64, anisotropy: Option<f64>) -> (f64, f64) {
-    let (l, w) = (100.0, 3.0);
-    let mut s = fd_corridor(rho, l, 1, 0.26, anisotropy);
-    s.max_time_s = Some(25.0);
-    let out = run(&s, &Limits::unlimited()).expect("run");
+/// The measurement box (x in [45, 55] m of the 3 m wide corridor) and window (t in [5, 25] s).
+const BOX: (f64, f64) = (45.0, 55.0);
+const WINDOW: (f64, f64) = (5.0, 25.0);
+const WIDTH: f64 = 3.0;
+
+/// The fundamental-diagram corridor at initial density `rho`, run to the end of the window.
+fn fd_run(rho: f64, anisotropy: Option<f64>) -> Outcome {
+    let mut s = fd_corridor(rho, 100.0, 1, 0.26, anisotropy);
+    s.max_time_s = Some(WINDOW.1);
+    run(&s, &Limits::unlimited()).expect("run")
+}
+
+/// (box density 1/m^2, mean speed m/s) of a run: agent-samples inside the box, speed = the
+/// displacement to the next sample / dt.
+fn box_measure(out: &Outcome) -> (f64, f64) {
     let dt = out.dt;
-    let (x0, x1) = (45.0, 55.0);
-    let (k0, k1) = ((5.0 / dt).round() as usize, (25.0 / dt).round() as usize);
+    let (x0, x1) = BOX;
+    let (k0, k1) = (
+        (WINDOW.0 / dt).round() as usize,
+        (WINDOW.1 / dt).round() as usize,
+    );
     let (mut count, mut vsum) = (0usize, 0.0);
     for k in k0..k1 {
         for a in &out.agents {
@@ -39,9 +51,14 @@ fn fd_point(rho: f64, anisotropy: Option<f64>) -> (f64, f64) {
             }
         }
     }
-    assert!(count > 0, "nobody in the box at rho {rho}");
-    let density = count as f64 / (k1 - k0) as f64 / ((x1 - x0) * w);
+    assert!(count > 0, "nobody in the box");
+    let density = count as f64 / (k1 - k0) as f64 / ((x1 - x0) * WIDTH);
     (density, vsum / count as f64)
+}
+
+/// (box density 1/m^2, mean speed m/s) at initial density `rho`.
+fn fd_point(rho: f64, anisotropy: Option<f64>) -> (f64, f64) {
+    box_measure(&fd_run(rho, anisotropy))
 }
 
 #[test]
@@ -197,5 +214,96 @@ fn fundamental_diagram_against_jupedsim() {
                 );
             }
         }
+    }
+}
+
+/// PedPy's measurements (classic density, mean speed, Voronoi density and speed) of a run, by
+/// `tests/reference/sim/pedpy_fd.py` on its trajectories.
+fn pedpy_measure(out: &Outcome, tag: &str) -> serde_json::Value {
+    use std::fmt::Write;
+    let dir = std::env::temp_dir().join(format!("shyway-sim-pedpy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("traj_{tag}.txt"));
+    let mut text = String::new();
+    for (id, a) in out.agents.iter().enumerate() {
+        for (frame, p) in a.samples.iter().enumerate() {
+            writeln!(text, "{id} {frame} {} {}", p[0], p[1]).unwrap();
+        }
+    }
+    std::fs::write(&path, text).unwrap();
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/reference/sim/pedpy_fd.py");
+    let fps = (1.0 / out.dt).to_string();
+    let args = [-100.0, 200.0, WIDTH, BOX.0, BOX.1, WINDOW.0, WINDOW.1].map(|v| v.to_string());
+    let res = std::process::Command::new("python3")
+        .arg(script)
+        .arg(&path)
+        .arg(&fps)
+        .args(&args)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run python3 (needed for PedPy): {e}"));
+    let _ = std::fs::remove_file(&path);
+    assert!(
+        res.status.success(),
+        "pedpy_fd.py failed (pip install -r tests/reference/requirements.txt):\n{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    serde_json::from_slice(&res.stdout).expect("JSON from the script")
+}
+
+/// The fundamental diagram's measurement against PedPy (PyPI `pedpy`, the pedestrian-dynamics
+/// analysis library of the JuPedSim group), run live on the validation runs' trajectories
+/// (anisotropy 0.5) at 0.5, 1.0 and 1.5 / m^2:
+///
+/// * the box density above is PedPy's classic density (the same count: within 0.5 %, for the
+///   boundary rule) and the box speed its mean speed within 0.02 m/s (a forward difference
+///   here, PedPy's central one, on 0.1 s samples);
+/// * PedPy's Voronoi method gives the same fundamental diagram within 3 % in density and
+///   0.03 m/s in speed (a steady crowd, uniform across the box), and its speed too is within
+///   the 0.25 m/s of Weidmann that `fundamental_diagram_is_weidmanns_with_anisotropy` asks.
+///
+/// Measured on 24 Dec 2026 (box / classic / Voronoi, density and speed): 0.502 / 0.502 / 0.501
+/// and 1.235 / 1.237 / 1.238 at 0.5; 1.030 / 1.030 / 1.029 and 1.056 / 1.056 / 1.058 at 1.0;
+/// 1.471 / 1.471 / 1.471 and 0.699 / 0.698 / 0.707 at 1.5.
+///
+/// (Debug print with `--nocapture`.)
+#[test]
+fn fundamental_diagram_measured_with_pedpy() {
+    for rho in [0.5, 1.0, 1.5] {
+        let out = fd_run(rho, Some(LAMBDA));
+        let (d, v) = box_measure(&out);
+        let p = pedpy_measure(&out, &rho.to_string());
+        let f = |k: &str| p[k].as_f64().unwrap_or_else(|| panic!("{k} in {p}"));
+        let (cd, cv, vd, vv) = (
+            f("classic_density"),
+            f("mean_speed"),
+            f("voronoi_density"),
+            f("voronoi_speed"),
+        );
+        println!(
+            "rho {rho}: box {d:.3} / {v:.3}; PedPy classic {cd:.3} / {cv:.3}, Voronoi {vd:.3} / {vv:.3} (Weidmann at it {:.3})",
+            weidmann(vd)
+        );
+        assert!(
+            (cd - d).abs() <= 0.005 * d,
+            "rho {rho}: PedPy classic density {cd:.4}, box {d:.4}"
+        );
+        assert!(
+            (cv - v).abs() <= 0.02,
+            "rho {rho}: PedPy mean speed {cv:.4}, box {v:.4}"
+        );
+        assert!(
+            (vd - cd).abs() <= 0.03 * cd,
+            "rho {rho}: Voronoi density {vd:.4}, classic {cd:.4}"
+        );
+        assert!(
+            (vv - cv).abs() <= 0.03,
+            "rho {rho}: Voronoi speed {vv:.4}, mean {cv:.4}"
+        );
+        assert!(
+            (vv - weidmann(vd)).abs() <= 0.25,
+            "rho {vd:.3}: Voronoi speed {vv:.3} m/s, Weidmann {:.3} m/s",
+            weidmann(vd)
+        );
     }
 }
