@@ -86,6 +86,11 @@ fn serves_health_on_the_embedded_default_city_and_stops_on_sigterm() {
     assert!(nodes > 20_000, "Milan type1 has {nodes} nodes");
     assert!(body["graphs"]["type2"]["edges"].as_u64().unwrap() > 20_000);
     assert_eq!(body["zones"]["shared_spaces"], 15);
+    assert_eq!(
+        body["simulation_simd"].as_str(),
+        Some(shyway_sim::simd_level().name()),
+        "the instruction set of this machine's simulation"
+    );
     assert!(
         body["attribution"]
             .as_str()

@@ -303,6 +303,17 @@ pub enum SimdLevel {
     Avx512,
 }
 
+impl SimdLevel {
+    /// `sse2`, `avx2` or `avx512` (the values of `SHYWAY_SIM_SIMD`).
+    pub fn name(self) -> &'static str {
+        match self {
+            SimdLevel::Sse2 => "sse2",
+            SimdLevel::Avx2 => "avx2",
+            SimdLevel::Avx512 => "avx512",
+        }
+    }
+}
+
 /// The [`SimdLevel`] in use.
 pub fn simd_level() -> SimdLevel {
     static LEVEL: std::sync::OnceLock<SimdLevel> = std::sync::OnceLock::new();

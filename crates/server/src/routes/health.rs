@@ -80,6 +80,9 @@ pub struct Health {
     pub load_ms: LoadTimes,
     /// Seconds since start-up.
     pub uptime_s: f64,
+    /// The vector instructions of the simulation's neighbour pass on this machine: `avx512` or
+    /// `avx2` (the batched pass), `sse2` (the pair loop, about 3x slower for large crowds).
+    pub simulation_simd: String,
     /// Data attribution.
     pub attribution: String,
 }
@@ -139,6 +142,7 @@ pub async fn health(State(state): State<AppState>) -> Json<Health> {
             zone_distances: city.zone_field_time.as_millis() as u64,
         },
         uptime_s: (state.uptime_s() * 10.0).round() / 10.0,
+        simulation_simd: shyway_sim::simd_level().name().into(),
         attribution: ATTRIBUTION.into(),
     })
 }
