@@ -29,31 +29,14 @@ use shyway_sim::{Limits, Model, Simulation};
 
 /// (density in the box, mean speed, specific flow) for initial density `rho`: corridor 100 m
 /// long, box x in [45, 55] m, t in [5, 25] s (see `docs/simulation-validation.md`). The same
-/// measurement as `crates/sim/tests/validation.rs`.
+/// measurement as `crates/sim/tests/validation.rs` (`Outcome::box_density_speed`).
 pub fn fd_point(rho: f64, seed: u64, v0_sd: f64, anisotropy: Option<f64>) -> (f64, f64, f64) {
-    let (l, w) = (100.0, 3.0);
-    let mut s = fd_corridor(rho, l, seed, v0_sd, anisotropy);
+    let mut s = fd_corridor(rho, 100.0, seed, v0_sd, anisotropy);
     s.max_time_s = Some(25.0);
     let out = shyway_sim::run(&s, &Limits::unlimited()).expect("run");
-    let dt = out.dt;
-    let (x0, x1) = (45.0, 55.0);
-    let (mut count, mut vsum, mut samples) = (0usize, 0.0, 0usize);
-    let k0 = (5.0 / dt).round() as usize;
-    let k1 = (25.0 / dt).round() as usize;
-    for k in k0..k1 {
-        samples += 1;
-        for a in &out.agents {
-            let (Some(p), Some(q)) = (a.samples.get(k), a.samples.get(k + 1)) else {
-                continue;
-            };
-            if (x0..x1).contains(&p[0]) {
-                count += 1;
-                vsum += ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt() / dt;
-            }
-        }
-    }
-    let density = count as f64 / samples as f64 / ((x1 - x0) * w);
-    let speed = if count > 0 { vsum / count as f64 } else { 0.0 };
+    let (density, speed) = out
+        .box_density_speed((45.0, 55.0), 3.0, (5.0, 25.0))
+        .unwrap_or((0.0, 0.0));
     (density, speed, density * speed)
 }
 

@@ -88,6 +88,36 @@ fn round(v: f64, digits: i32) -> f64 {
 }
 
 impl Outcome {
+    /// Density (1/m^2) and mean speed (m/s) in the box `x` in `[x.0, x.1)` of a corridor
+    /// `width` m wide over `t` in `[t.0, t.1)` s (docs/simulation-validation.md): the
+    /// agent-samples inside the box per sample and box area, and the mean over them of the
+    /// displacement to the next sample / dt. `None` when nobody was inside.
+    pub fn box_density_speed(
+        &self,
+        x: (f64, f64),
+        width: f64,
+        t: (f64, f64),
+    ) -> Option<(f64, f64)> {
+        let dt = self.dt;
+        let (k0, k1) = ((t.0 / dt).round() as usize, (t.1 / dt).round() as usize);
+        let (mut count, mut vsum) = (0usize, 0.0);
+        for k in k0..k1 {
+            for a in &self.agents {
+                let (Some(p), Some(q)) = (a.samples.get(k), a.samples.get(k + 1)) else {
+                    continue;
+                };
+                if (x.0..x.1).contains(&p[0]) {
+                    count += 1;
+                    vsum += ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt() / dt;
+                }
+            }
+        }
+        (count > 0).then(|| {
+            let density = count as f64 / (k1 - k0) as f64 / ((x.1 - x.0) * width);
+            (density, vsum / count as f64)
+        })
+    }
+
     /// The body-contact model that ran (`meta.contact`).
     pub fn contact_json(&self) -> Value {
         use crate::forces::paper;

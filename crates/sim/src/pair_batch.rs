@@ -147,16 +147,16 @@ pub(crate) fn neighbour_sums(
     social_block(rc, cand.block(), x, y, dist);
     sums.soc = sum4(x, y);
     // the receiver itself is the one neighbour at distance 0; a second one is a tie
-    let (row_min, zeros) = min_and_zeros(dist);
+    let (nearest, zeros) = min_and_zeros(dist);
     if zeros > 1 {
         return None;
     }
-    if let ([kind], true) = (kinds, row_min < f64::INFINITY) {
+    if let ([kind], true) = (kinds, nearest < f64::INFINITY) {
         // one kind in the scene: its nearest is the nearest of all, the first at that distance
-        let k = dist.iter().position(|&d| d == row_min).unwrap_or(0);
-        sums.near[*kind] = row_min;
-        sums.nearest = (row_min, cand.idx[k]);
-    } else if row_min < f64::INFINITY {
+        let k = dist.iter().position(|&d| d == nearest).unwrap_or(0);
+        sums.near[*kind] = nearest;
+        sums.nearest = (nearest, cand.idx[k]);
+    } else if nearest < f64::INFINITY {
         for ((&d, &kind), &idx) in dist.iter().zip(&cand.kind).zip(&cand.idx) {
             if d == f64::INFINITY || d == 0.0 {
                 continue;
@@ -374,34 +374,45 @@ macro_rules! simd_dispatch {
 }
 
 simd_dispatch!(social_block, social_block_avx512, social_block_avx2, social_kernel,
-    (rc: &Receiver, row: Block<'_>, ox: &mut [f64], oy: &mut [f64], odist: &mut [f64]));
+    (rc: &Receiver, block: Block<'_>, ox: &mut [f64], oy: &mut [f64], odist: &mut [f64]));
 simd_dispatch!(ped_block, ped_block_avx512, ped_block_avx2, ped_kernel,
-    (rc: &Receiver, row: Block<'_>, ox: &mut [f64], oy: &mut [f64]));
+    (rc: &Receiver, block: Block<'_>, ox: &mut [f64], oy: &mut [f64]));
 
 /// The social force (Moussaid 2009, `forces::social_core_pre` with the wrapped angle and the
-/// grid skip) of every neighbour in `row` into `ox`, `oy` (anisotropy weight applied), and
+/// grid skip) of every neighbour in `block` into `ox`, `oy` (anisotropy weight applied), and
 /// the centre distances into `odist` (infinite beyond the cut-off).
 #[inline(always)]
-fn social_kernel(rc: &Receiver, row: Block<'_>, ox: &mut [f64], oy: &mut [f64], odist: &mut [f64]) {
+fn social_kernel(
+    rc: &Receiver,
+    block: Block<'_>,
+    ox: &mut [f64],
+    oy: &mut [f64],
+    odist: &mut [f64],
+) {
     // without anisotropy the weight is 1 and its division is left out (same results)
     if rc.lambda == 1.0 {
-        social_terms::<false>(rc, row, ox, oy, odist)
+        social_terms::<false>(rc, block, ox, oy, odist)
     } else {
-        social_terms::<true>(rc, row, ox, oy, odist)
+        social_terms::<true>(rc, block, ox, oy, odist)
     }
 }
 
 #[inline(always)]
 fn social_terms<const ANISOTROPIC: bool>(
     rc: &Receiver,
-    row: Block<'_>,
+    block: Block<'_>,
     ox: &mut [f64],
     oy: &mut [f64],
     odist: &mut [f64],
 ) {
     use pysf::{GAMMA, LAMBDA, N, N_PRIME};
-    let n = row.px.len();
-    let (px, py, vx, vy) = (&row.px[..n], &row.py[..n], &row.vx[..n], &row.vy[..n]);
+    let n = block.px.len();
+    let (px, py, vx, vy) = (
+        &block.px[..n],
+        &block.py[..n],
+        &block.vx[..n],
+        &block.vy[..n],
+    );
     let (ox, oy, odist) = (&mut ox[..n], &mut oy[..n], &mut odist[..n]);
     let [pix, piy] = rc.p;
     let [vix, viy] = rc.v;
@@ -463,28 +474,28 @@ fn social_terms<const ANISOTROPIC: bool>(
 }
 
 /// The pedestrian potential (eq. 6, `paper::ped_repulsion_pre` with the grid skip of
-/// `sim::PED_SKIP_B_GRID`) of every neighbour in `row` into `ox`, `oy` (anisotropy weight
+/// `sim::PED_SKIP_B_GRID`) of every neighbour in `block` into `ox`, `oy` (anisotropy weight
 /// applied).
 #[inline(always)]
-fn ped_kernel(rc: &Receiver, row: Block<'_>, ox: &mut [f64], oy: &mut [f64]) {
+fn ped_kernel(rc: &Receiver, block: Block<'_>, ox: &mut [f64], oy: &mut [f64]) {
     if rc.lambda == 1.0 {
-        ped_terms::<false>(rc, row, ox, oy)
+        ped_terms::<false>(rc, block, ox, oy)
     } else {
-        ped_terms::<true>(rc, row, ox, oy)
+        ped_terms::<true>(rc, block, ox, oy)
     }
 }
 
 #[inline(always)]
 fn ped_terms<const ANISOTROPIC: bool>(
     rc: &Receiver,
-    row: Block<'_>,
+    block: Block<'_>,
     ox: &mut [f64],
     oy: &mut [f64],
 ) {
     use paper::{FOV_OUT, PED_STEP_S, SIGMA, V0};
-    let n = row.px.len();
-    let (px, py) = (&row.px[..n], &row.py[..n]);
-    let (ex, ey, sp) = (&row.ex[..n], &row.ey[..n], &row.sp[..n]);
+    let n = block.px.len();
+    let (px, py) = (&block.px[..n], &block.py[..n]);
+    let (ex, ey, sp) = (&block.ex[..n], &block.ey[..n], &block.sp[..n]);
     let (ox, oy) = (&mut ox[..n], &mut oy[..n]);
     let [pix, piy] = rc.p;
     let [eix, eiy] = rc.e;

@@ -126,8 +126,6 @@ pub struct Simulation {
     batched_pairs: bool,
     /// Neighbours column-wise for the batched pass (kept to reuse its allocation).
     cols: NbColumns,
-    /// Centre distance beyond which no pedestrian potential is evaluated in this step, m.
-    ped_reach: f64,
 }
 
 impl Simulation {
@@ -197,7 +195,6 @@ impl Simulation {
             // simulated s in the 1000-agent corridor)
             batched_pairs: pair_batch::simd_level() >= pair_batch::SimdLevel::Avx2,
             cols: NbColumns::default(),
-            ped_reach: f64::INFINITY,
             model: s.model,
             n,
             tracks: pos.iter().map(|p| vec![*p]).collect(),
@@ -650,20 +647,21 @@ impl Simulation {
         let batched = self.batched_pairs && self.model == Model::Paper && grid.is_some();
         let mut cols = std::mem::take(&mut self.cols);
         cols.clear();
+        // centre distance beyond which no pedestrian potential is evaluated in this step
+        let mut top_speed = 0.0f64;
         if batched {
-            let mut top = 0.0f64;
             for nb in &nbs {
                 cols.push(nb.p, nb.v, nb.e, nb.speed, nb.idx, nb.kind);
-                top = top.max(nb.speed);
+                top_speed = top_speed.max(nb.speed);
             }
-            self.ped_reach = pair_batch::ped_reach(top);
         }
+        let ped_reach = pair_batch::ped_reach(top_speed).min(self.r.cutoff);
         let mut buf = std::mem::take(&mut self.buf);
         {
             let this = &*self;
             let g = grid.as_ref();
             let nbs = &nbs[..];
-            let c = batched.then_some(&cols);
+            let c = batched.then_some((&cols, ped_reach));
             if this.ids.len() >= PAR_MIN_AGENTS {
                 this.ids
                     .par_iter()
@@ -805,14 +803,14 @@ impl Simulation {
         out
     }
 
-    /// The neighbour terms of agent `i` in grid mode, row by row through
-    /// [`crate::pair_batch`]; `None` when another agent stands exactly on `i` (the scalar loop
-    /// has the rule for that).
+    /// The neighbour terms of agent `i` in grid mode, one block through [`crate::pair_batch`],
+    /// the pedestrian potential out to `ped_reach` m; `None` when another agent stands exactly
+    /// on `i` (the scalar loop has the rule for that).
     fn neighbour_sums_batched(
         &self,
         i: usize,
         grid: &Grid,
-        cols: &NbColumns,
+        (cols, ped_reach): (&NbColumns, f64),
         scratch: &mut Scratch,
     ) -> Option<NbSums> {
         let rc = Receiver {
@@ -822,27 +820,26 @@ impl Simulation {
             cut2: self.r.cutoff * self.r.cutoff,
             lambda: self.anisotropy.unwrap_or(1.0),
         };
-        // the pedestrian potential reaches less far (see pair_batch::ped_reach)
-        let ped = self.ped_reach.min(self.r.cutoff);
         pair_batch::neighbour_sums(
             &rc,
             cols,
             &self.kinds_present,
             grid.disc_row_ranges(rc.p, self.r.cutoff),
-            grid.disc_row_ranges(rc.p, ped),
+            grid.disc_row_ranges(rc.p, ped_reach),
             scratch,
         )
     }
 
     /// Forces from neighbours and environment on agent `i` (without group forces), plus the
-    /// nearest-neighbour data for the metrics. `cols` (the neighbours column-wise, in grid
-    /// order) selects the batched pass of [`crate::pair_batch`].
+    /// nearest-neighbour data for the metrics. `batch` (the neighbours column-wise, in grid
+    /// order, and the step's pedestrian-potential reach) selects the batched pass of
+    /// [`crate::pair_batch`].
     fn agent_pass(
         &self,
         i: usize,
         grid: Option<&Grid>,
         nbs: &[Nb],
-        cols: Option<&NbColumns>,
+        batch: Option<(&NbColumns, f64)>,
         scratch: &mut Scratch,
     ) -> PassOut {
         let p_i = self.pos[i];
@@ -851,7 +848,7 @@ impl Simulation {
             Model::Paper => self.arrival[i].is_some(),
             Model::Pysocialforce => norm(sub(self.goal[i], p_i)) < pysf::FREEZE_DISTANCE,
         };
-        let batched = match (grid, cols) {
+        let batched = match (grid, batch) {
             (Some(g), Some(c)) => self.neighbour_sums_batched(i, g, c, scratch),
             _ => None,
         };

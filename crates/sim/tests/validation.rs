@@ -30,30 +30,10 @@ fn fd_run(rho: f64, anisotropy: Option<f64>) -> Outcome {
     run(&s, &Limits::unlimited()).expect("run")
 }
 
-/// (box density 1/m^2, mean speed m/s) of a run: agent-samples inside the box, speed = the
-/// displacement to the next sample / dt.
+/// (box density 1/m^2, mean speed m/s) of a run (`Outcome::box_density_speed`).
 fn box_measure(out: &Outcome) -> (f64, f64) {
-    let dt = out.dt;
-    let (x0, x1) = BOX;
-    let (k0, k1) = (
-        (WINDOW.0 / dt).round() as usize,
-        (WINDOW.1 / dt).round() as usize,
-    );
-    let (mut count, mut vsum) = (0usize, 0.0);
-    for k in k0..k1 {
-        for a in &out.agents {
-            let (Some(p), Some(q)) = (a.samples.get(k), a.samples.get(k + 1)) else {
-                continue;
-            };
-            if (x0..x1).contains(&p[0]) {
-                count += 1;
-                vsum += ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt() / dt;
-            }
-        }
-    }
-    assert!(count > 0, "nobody in the box");
-    let density = count as f64 / (k1 - k0) as f64 / ((x1 - x0) * WIDTH);
-    (density, vsum / count as f64)
+    out.box_density_speed(BOX, WIDTH, WINDOW)
+        .expect("nobody in the box")
 }
 
 /// (box density 1/m^2, mean speed m/s) at initial density `rho`.
