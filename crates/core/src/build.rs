@@ -7,6 +7,7 @@
 
 use crate::geometry::{BBox, LocalFrame, LonLat, polyline_length_m};
 use crate::graph::{Edge, ImportReport, Node, StreetGraph, WayInfo};
+use crate::highway::HighwayClass;
 use crate::ids::{NodeIx, OsmNodeId};
 use crate::osm::{OsmData, OsmWay};
 use crate::profile::{Access, Profile, TagLookup};
@@ -229,6 +230,7 @@ pub fn build_graph(
         let way = Arc::new(WayInfo {
             way_id: p.way.id,
             highway: tag("highway").unwrap_or_default().to_string(),
+            class: HighwayClass::parse(tag("highway").unwrap_or_default()),
             name: tag("name").map(String::from),
             tags: KEPT_TAGS
                 .iter()

@@ -1,6 +1,7 @@
 //! The street graph: a directed multigraph of intersections and dead ends.
 
 use crate::geometry::{BBox, LocalFrame, LonLat};
+use crate::highway::HighwayClass;
 use crate::ids::{EdgeIx, NodeIx, OsmNodeId, OsmWayId};
 use crate::spatial_index::SpatialIndex;
 use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};
@@ -23,8 +24,10 @@ pub struct Node {
 pub struct WayInfo {
     /// The OSM way id.
     pub way_id: OsmWayId,
-    /// `highway=*` class.
+    /// `highway=*` value.
     pub highway: String,
+    /// The class of `highway`.
+    pub class: HighwayClass,
     /// The way's name, if tagged.
     pub name: Option<String>,
     /// Tags that matter for PMDs (`cycleway*`, `bicycle`, `foot`, `oneway*`, `segregated`, ...).
@@ -52,9 +55,14 @@ impl Edge {
         self.way.way_id
     }
 
-    /// The `highway=*` class.
+    /// The `highway=*` value.
     pub fn highway(&self) -> &str {
         &self.way.highway
+    }
+
+    /// The road class of [`Edge::highway`].
+    pub fn class(&self) -> HighwayClass {
+        self.way.class
     }
 
     /// The value of a kept tag.

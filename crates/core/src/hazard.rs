@@ -27,12 +27,20 @@ pub enum Penalty {
 }
 
 /// Hyperparameters of the cost function (Table 1 and the options around it).
+///
+/// Two families share these fields. The default, [`HazardParams::exposure`], charges every
+/// metre of exposure (metres inside a shared space, in each band around one, near a
+/// specific intersection, on main roads by class and by betweenness) with `penalty =
+/// per_metre`, on bands that narrow where a box is dense with zones (`band_share`). The
+/// study's equation (2), [`HazardParams::study`] and the `table1-col*` presets, charges
+/// `score x L_sp` once per edge on fixed 100 m bands.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HazardParams {
     /// HAZ for edges within one, two and three bands of a shared-space zone.
     pub haz: [f64; 3],
-    /// Width of one HAZ band in metres (the study: 100 m).
+    /// Width of one HAZ band in metres (the study: 100 m); with `band_share` the widest a
+    /// band may be.
     pub band_m: f64,
     /// PA for edges within `pa_radius_m` of a specific intersection.
     pub pa: f64,
@@ -51,15 +59,42 @@ pub struct HazardParams {
     /// fits (see [`crate::route::DetourCap`]).
     #[serde(default)]
     pub max_detour: f64,
+    /// Score of an edge inside a shared space (within [`INSIDE_M`] of its outline or
+    /// point), when above `haz[0]` (0: `haz[0]`, the study's equation).
+    #[serde(default)]
+    pub inside: f64,
+    /// Score of an edge on a trunk, primary, secondary and tertiary road (and their links),
+    /// added to HAZ + PA + BC + IC (0: off, the study's equation).
+    #[serde(default)]
+    pub main_road: [f64; 4],
+    /// Adaptive bands: the share of a box's street length that the first band may cover at
+    /// most. The band width is then the largest, from [`MIN_BAND_M`] up to `band_m`, whose
+    /// first band holds no more than this share of the box's edge metres (0: fixed bands of
+    /// `band_m`, the study's equation). See [`adaptive_band_m`].
+    #[serde(default)]
+    pub band_share: f64,
 }
 
-/// The named Table 1 columns.
-pub const PRESETS: &[&str] = &["table1-col1", "table1-col2", "table1-col3"];
+/// Edges closer than this to a shared space (metres) are inside it.
+pub const INSIDE_M: f64 = 1.0;
+
+/// The narrowest an adaptive band becomes, metres.
+pub const MIN_BAND_M: f64 = 10.0;
+
+/// The named presets: the default exposure costing, the study's equation (Table 1,
+/// column 2) and the three Table 1 columns.
+pub const PRESETS: &[&str] = &[
+    "exposure",
+    "study",
+    "table1-col1",
+    "table1-col2",
+    "table1-col3",
+];
 
 impl Default for HazardParams {
-    /// Table 1, column 2: the study's optimum.
+    /// [`HazardParams::exposure`].
     fn default() -> Self {
-        Self::table1(2).expect("column 2 exists")
+        Self::exposure()
     }
 }
 
@@ -76,7 +111,7 @@ pub struct InvalidParam {
 }
 
 impl HazardParams {
-    /// Column 1, 2 or 3 of Table 1.
+    /// Column 1, 2 or 3 of Table 1: equation (2), per edge, fixed 100 m bands.
     pub fn table1(column: usize) -> Option<Self> {
         let (haz, pa, bc) = match column {
             1 => ([0.5, 0.4, 0.3], 0.2, 0.15),
@@ -94,13 +129,53 @@ impl HazardParams {
             no_lane_penalty: 0.0,
             penalty: Penalty::PerEdge,
             max_detour: 0.0,
+            inside: 0.0,
+            main_road: [0.0; 4],
+            band_share: 0.0,
         })
     }
 
-    /// A preset by name (`table1-col1`, `table1-col2`, `table1-col3`).
+    /// The study's optimum: equation (2) with Table 1, column 2.
+    pub fn study() -> Self {
+        Self::table1(2).expect("column 2 exists")
+    }
+
+    /// The default costing: every metre of exposure charged, so that a detour pays only
+    /// where it leaves exposure behind (what a route minimises, `length + penalty`, makes
+    /// the social route's penalty never above the shortest route's).
+    ///
+    /// Per metre of edge, in metres of cost: inside a shared space 1.2, in its first,
+    /// second and third band 0.8, 0.4 and 0.15, within 30 m of a specific intersection
+    /// 0.6, on a trunk, primary, secondary or tertiary road 0.6, 0.45, 0.3 and 0.15, and
+    /// up to 0.3 by betweenness; bands of at most 100 m, narrowed so that the first holds
+    /// at most 10 % of a box's street length. Calibrated on six cities (docs/cities.md).
+    pub fn exposure() -> Self {
+        Self {
+            haz: [0.8, 0.4, 0.15],
+            band_m: 100.0,
+            pa: 0.6,
+            pa_radius_m: 30.0,
+            bc_max: 0.3,
+            ic_max: 0.0,
+            no_lane_penalty: 0.0,
+            penalty: Penalty::PerMetre { factor: 1.0 },
+            max_detour: 0.0,
+            inside: 1.2,
+            main_road: [0.6, 0.45, 0.3, 0.15],
+            band_share: 0.1,
+        }
+    }
+
+    /// A preset by name (see [`PRESETS`]).
     pub fn preset(name: &str) -> Option<Self> {
-        let col = PRESETS.iter().position(|p| *p == name)?;
-        Self::table1(col + 1)
+        match name {
+            "exposure" => Some(Self::exposure()),
+            "study" => Some(Self::study()),
+            _ => {
+                let col = PRESETS.iter().position(|p| *p == name)?;
+                Self::table1(col - 1)
+            }
+        }
     }
 
     /// Checks every value is finite and within a sane range.
@@ -133,6 +208,23 @@ impl HazardParams {
             100.0,
             "must be in [0, 100]",
         )?;
+        check("inside", self.inside, 0.0, 10.0, "must be in [0, 10]")?;
+        for m in self.main_road {
+            check(
+                "main_road",
+                m,
+                0.0,
+                10.0,
+                "each main-road score must be in [0, 10]",
+            )?;
+        }
+        check(
+            "band_share",
+            self.band_share,
+            0.0,
+            1.0,
+            "must be in [0, 1] (0: fixed bands)",
+        )?;
         if self.max_detour != 0.0 {
             check(
                 "max_detour",
@@ -148,20 +240,31 @@ impl HazardParams {
         Ok(())
     }
 
-    /// HAZ of an edge at distance `d` metres from the nearest shared-space zone.
-    pub fn haz_at(&self, d: f64) -> f64 {
-        match (d / self.band_m).floor() {
-            x if x < 1.0 => self.haz[0],
-            x if x < 2.0 => self.haz[1],
-            x if x < 3.0 => self.haz[2],
-            _ => 0.0,
+    /// HAZ of an edge at distance `d` metres from the nearest shared-space zone, with
+    /// bands `band_m` wide (the box's width, [`adaptive_band_m`]).
+    pub fn haz_at(&self, d: f64, band_m: f64) -> f64 {
+        match Self::band_at(d, band_m) {
+            Some(0) if d < INSIDE_M => self.haz[0].max(self.inside),
+            Some(b) => self.haz[b],
+            None => 0.0,
         }
     }
 
-    /// The hazard band (0, 1, 2) an edge at distance `d` falls in, if any.
-    pub fn band_of(&self, d: f64) -> Option<usize> {
-        let b = (d / self.band_m).floor();
+    /// The hazard band (0, 1, 2) of distance `d` with bands `band_m` wide, if any.
+    pub fn band_at(d: f64, band_m: f64) -> Option<usize> {
+        let b = (d / band_m).floor();
         (b < 3.0).then_some(b as usize)
+    }
+
+    /// The hazard band (0, 1, 2) an edge at distance `d` falls in with bands of `band_m`,
+    /// if any.
+    pub fn band_of(&self, d: f64) -> Option<usize> {
+        Self::band_at(d, self.band_m)
+    }
+
+    /// The main-road score of an edge of road class `class`.
+    pub fn main_road_at(&self, class: crate::highway::HighwayClass) -> f64 {
+        class.main_rank().map_or(0.0, |r| self.main_road[r])
     }
 
     /// PA of an edge at distance `d` metres from the nearest specific intersection.
@@ -182,6 +285,58 @@ impl HazardParams {
             Penalty::PerMetre { factor } => score * length_m * factor,
         }
     }
+}
+
+/// The band width of a box: `params.band_m` with fixed bands (`band_share` 0), else the
+/// widest band from [`MIN_BAND_M`] up to `band_m` whose first band holds at most
+/// `band_share` of the edge metres, from `(distance to the nearest shared space, length)`
+/// of every edge (metres).
+///
+/// In a centre dense with pedestrian streets a 100 m band covers every street, so every
+/// route pays the same and the band steers nothing; narrowed, it again tells a street
+/// beside a square from one a block away.
+///
+/// ```
+/// use shyway_core::hazard::{HazardParams, adaptive_band_m};
+/// let p = HazardParams::exposure(); // band_m 100, band_share 0.1
+/// // 100 edges of 10 m at 0, 1, 2, ... 99 m: 10 % of the metres lie closer than 10 m.
+/// let edges: Vec<(f64, f64)> = (0..100).map(|i| (i as f64, 10.0)).collect();
+/// assert_eq!(adaptive_band_m(&p, edges.iter().copied()), 10.0);
+/// // Sparse zones: the first band keeps its 100 m.
+/// let far: Vec<(f64, f64)> = (0..100).map(|i| (100.0 + 30.0 * i as f64, 10.0)).collect();
+/// assert_eq!(adaptive_band_m(&p, far.iter().copied()), 100.0);
+/// ```
+pub fn adaptive_band_m(params: &HazardParams, edges: impl Iterator<Item = (f64, f64)>) -> f64 {
+    if params.band_share <= 0.0 {
+        return params.band_m;
+    }
+    let cap = params.band_m;
+    let floor = MIN_BAND_M.min(cap);
+    let mut total = 0.0;
+    let mut near: Vec<(f64, f64)> = Vec::new();
+    for (d, len) in edges {
+        if !(len > 0.0) {
+            continue;
+        }
+        total += len;
+        if d < cap {
+            near.push((d, len));
+        }
+    }
+    let allowed = params.band_share * total;
+    if near.iter().map(|x| x.1).sum::<f64>() <= allowed {
+        return cap;
+    }
+    near.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // The first distance at which the metres closer than it would exceed the share.
+    let mut below = 0.0;
+    for (d, len) in near {
+        if below + len > allowed {
+            return d.clamp(floor, cap);
+        }
+        below += len;
+    }
+    cap
 }
 
 /// Distances in metres from one edge to the nearest zone of each kind.
@@ -1051,16 +1206,41 @@ mod tests {
 
     #[test]
     fn bands_follow_table1_column2() {
-        let p = HazardParams::default();
-        assert_eq!(p.haz_at(0.0), 0.20);
-        assert_eq!(p.haz_at(99.9), 0.20);
-        assert_eq!(p.haz_at(100.0), 0.16);
-        assert_eq!(p.haz_at(250.0), 0.12);
-        assert_eq!(p.haz_at(300.0), 0.0);
+        let p = HazardParams::study();
+        assert_eq!(p.haz_at(0.0, p.band_m), 0.20);
+        assert_eq!(p.haz_at(99.9, p.band_m), 0.20);
+        assert_eq!(p.haz_at(100.0, p.band_m), 0.16);
+        assert_eq!(p.haz_at(250.0, p.band_m), 0.12);
+        assert_eq!(p.haz_at(300.0, p.band_m), 0.0);
         assert_eq!(p.pa_at(99.0), 0.08);
         assert_eq!(p.pa_at(100.0), 0.0);
         assert_eq!(HazardParams::preset("table1-col1").unwrap().bc_max, 0.15);
+        assert_eq!(HazardParams::preset("study"), HazardParams::table1(2));
         assert!(HazardParams::preset("col4").is_none());
+        // The study's bands do not adapt, whatever the zones.
+        let dense = [(0.0, 50.0), (5.0, 50.0)];
+        assert_eq!(adaptive_band_m(&p, dense.into_iter()), 100.0);
+    }
+
+    #[test]
+    fn exposure_costing_charges_inside_above_the_first_band_and_main_roads_by_class() {
+        use crate::highway::HighwayClass;
+        let p = HazardParams::exposure();
+        assert!(p.validate().is_ok());
+        assert_eq!(p.haz_at(0.0, 20.0), p.inside);
+        assert_eq!(p.haz_at(5.0, 20.0), p.haz[0]);
+        assert_eq!(p.haz_at(25.0, 20.0), p.haz[1]);
+        assert_eq!(p.haz_at(60.0, 20.0), 0.0);
+        assert!(p.main_road_at(HighwayClass::Trunk) > p.main_road_at(HighwayClass::Tertiary));
+        assert_eq!(p.main_road_at(HighwayClass::MinorRoad), 0.0);
+        // Per metre: a 200 m edge pays twice what a 100 m edge with the same score pays.
+        assert_eq!(
+            p.penalty_m(0.5, 200.0, 1000.0, true),
+            2.0 * p.penalty_m(0.5, 100.0, 1000.0, true)
+        );
+        // Every edge inside: the band cannot narrow below MIN_BAND_M.
+        let inside = [(0.0, 50.0), (0.0, 50.0)];
+        assert_eq!(adaptive_band_m(&p, inside.into_iter()), MIN_BAND_M);
     }
 
     #[test]

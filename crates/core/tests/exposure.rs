@@ -1,14 +1,17 @@
 //! Social routes against shortest routes on several real cities, zones from their maps.
 //!
-//! Equation 2 promises one thing: the social route's penalised score (HAZ + PA + BC summed
-//! over its edges) is no higher than the shortest route's. It does not promise fewer metres
-//! in the inner band or on main roads: the score is counted per edge, so a route of fewer,
-//! longer edges near a zone can score less with more metres there, and BC is not the road
-//! class. So the check is: every pair where the social route has more inner-band or
-//! main-road metres is explained by the detour cap, a tie in length, or a lower score (what
-//! the search guarantees: this fails if costing or search break it); the social route is
-//! never longer than the cap; and the shares per city are printed (`--nocapture`).
-//! docs/cities.md reports the same on 100 pairs per city with the service.
+//! A social route promises one thing: its penalty (`Exposure::penalty_m`, cost minus
+//! length) is no higher than the shortest route's. A route minimises length + penalty and
+//! is at least as long as the shortest, so this holds for any additive costing: the
+//! study's equation 2 (per edge, `score x L_sp`) and the default exposure costing (per
+//! metre). Neither promises fewer metres of each kind: equation 2 counts per edge, so a
+//! route of fewer, longer edges near a zone can score less with more metres there, and any
+//! weighted sum may trade metres of one hazard for more of another. So the check is: every
+//! pair where the social route has more inner-band or main-road metres is explained by the
+//! detour cap, a tie in length, or a lower penalty (what the search guarantees: this fails
+//! if costing or search break it); the social route is never longer than the cap; and the
+//! shares per city and costing are printed (`--nocapture`). tests/load/promise.py measures
+//! the shares against issue 23's targets with the service.
 
 use shyway_core::zones::zones_from_map;
 use shyway_core::{
@@ -81,14 +84,29 @@ fn compare(more: f64, less: f64) -> usize {
 
 fn check_city(name: &str, file: &PathBuf, n: usize) -> Shares {
     let (graph, zones) = load(file);
-    // The service's default cap (config/shyway.toml); the core's default has none.
-    let params = HazardParams {
-        max_detour: 1.5,
-        ..HazardParams::default()
-    };
+    let mut shares = Shares::default();
+    for preset in ["exposure", "study"] {
+        // The service's default cap (config/shyway.toml); the core's default has none.
+        let params = HazardParams {
+            max_detour: 1.5,
+            ..HazardParams::preset(preset).unwrap()
+        };
+        let s = check_costing(&format!("{name} ({preset})"), &graph, &zones, &params, n);
+        shares.routed += s.routed;
+    }
+    shares
+}
+
+fn check_costing(
+    name: &str,
+    graph: &StreetGraph,
+    zones: &Zones,
+    params: &HazardParams,
+    n: usize,
+) -> Shares {
     let cache = BcCache::new(4);
     let mut shares = Shares::default();
-    for (i, (from, to)) in pairs(&graph, n, 0x5eed + n as u64).into_iter().enumerate() {
+    for (i, (from, to)) in pairs(graph, n, 0x5eed + n as u64).into_iter().enumerate() {
         let q = RouteQuery {
             from,
             to,
@@ -97,7 +115,7 @@ fn check_city(name: &str, file: &PathBuf, n: usize) -> Shares {
             box_snap_m: 500.0,
             box_side_step_m: 0.0,
             snap_max_m: 100.0,
-            zones: &zones,
+            zones,
             usage: None,
             bc: BcMode::Sampled {
                 sources: 48,
@@ -105,7 +123,7 @@ fn check_city(name: &str, file: &PathBuf, n: usize) -> Shares {
             },
             growth: BoxGrowth::DEFAULT,
         };
-        let Ok(o) = route(&graph, &cache, &q) else {
+        let Ok(o) = route(graph, &cache, &q) else {
             continue;
         };
         shares.routed += 1;
@@ -119,8 +137,8 @@ fn check_city(name: &str, file: &PathBuf, n: usize) -> Shares {
             "{what}: over the {}x cap",
             params.max_detour
         );
-        // What equation 2 counts never gets worse.
-        assert!(s.score_sum <= p.score_sum + 1e-9, "{what}");
+        // What the route minimises beside its length never gets worse.
+        assert!(s.penalty_m <= p.penalty_m * (1.0 + 1e-9) + 1e-6, "{what}");
         let inner = compare(s.band_m[0], p.band_m[0]);
         let main = compare(s.main_road_m, p.main_road_m);
         shares.inner[inner] += 1;
@@ -128,21 +146,21 @@ fn check_city(name: &str, file: &PathBuf, n: usize) -> Shares {
         shares.capped += o.detour.bound as usize;
         if inner == 2 || main == 2 {
             let tie = (ls - lp).abs() <= MORE_M;
-            let by_score = s.score_sum < p.score_sum - 1e-9;
+            let by_score = s.penalty_m < p.penalty_m - 1e-6;
             assert!(tie || o.detour.bound || by_score, "{what}: unexplained");
             shares.explained_by_score += (by_score && !tie && !o.detour.bound) as usize;
         }
     }
     eprintln!(
         "{name}: {} routed; inner band fewer/equal/more {:?}; main road {:?}; cap bound {}; \
-         more metres explained by a lower score {}",
+         more metres explained by a lower penalty {}",
         shares.routed, shares.inner, shares.main, shares.capped, shares.explained_by_score
     );
     shares
 }
 
 #[test]
-fn small_extracts_keep_what_equation_2_counts() {
+fn small_extracts_keep_the_promise() {
     let mut routed = 0;
     for name in ["delhi_ina", "kotka_clipped", "aguascalientes"] {
         routed += check_city(name, &path(&format!("tests/fixtures/{name}.osm.pbf")), 12).routed;
@@ -151,7 +169,7 @@ fn small_extracts_keep_what_equation_2_counts() {
 }
 
 #[test]
-fn shared_cities_keep_what_equation_2_counts() {
+fn shared_cities_keep_the_promise() {
     let mut seen = 0;
     for name in [
         "porto",

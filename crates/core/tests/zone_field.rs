@@ -88,7 +88,10 @@ fn check_box(graph: &StreetGraph, zones: &Zones, field: &ZoneField, square: Squa
             b.intersection_m[i]
         );
         if !near_bound(a.zone_m[i]) {
-            assert_eq!(params.haz_at(a.zone_m[i]), params.haz_at(b.zone_m[i]));
+            assert_eq!(
+                params.haz_at(a.zone_m[i], params.band_m),
+                params.haz_at(b.zone_m[i], params.band_m)
+            );
         }
         if !near_bound(a.intersection_m[i]) {
             assert_eq!(

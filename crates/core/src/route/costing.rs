@@ -1,8 +1,9 @@
-//! Costing: the per-edge scores HAZ, PA, BC and IC of a sub-network, from its zone
-//! distances, its betweenness and the observed usage. The search turns them into weights.
+//! Costing: the per-edge scores HAZ, PA, BC, IC and the main-road score of a sub-network,
+//! from its zone distances, its road classes, its betweenness and the observed usage, on
+//! the box's band width ([`adaptive_band_m`]). The search turns them into weights.
 
 use crate::graph::StreetGraph;
-use crate::hazard::HazardParams;
+use crate::hazard::{HazardParams, adaptive_band_m};
 use crate::subnet_bc::{EdgeZoneDistances, SubnetBc};
 use crate::usage::UsageDensity;
 use crate::zones::Zones;
@@ -22,12 +23,16 @@ pub struct EdgeScores {
     pub bc: Vec<f64>,
     /// IC, scaled to `[0, ic_max]`.
     pub ic: Vec<f64>,
+    /// The main-road score by road class ([`HazardParams::main_road`]).
+    pub road: Vec<f64>,
+    /// Width of one HAZ band in this box, metres ([`adaptive_band_m`]).
+    pub band_m: f64,
 }
 
 impl EdgeScores {
-    /// HAZ + PA + BC + IC of local edge `e`.
+    /// HAZ + PA + BC + IC + main-road score of local edge `e`.
     pub fn score(&self, e: usize) -> f64 {
-        self.haz[e] + self.pa[e] + self.bc[e] + self.ic[e]
+        self.haz[e] + self.pa[e] + self.bc[e] + self.ic[e] + self.road[e]
     }
 }
 
@@ -56,8 +61,25 @@ pub fn score_edges_until(
 ) -> Result<EdgeScores, Cancelled> {
     let m = sub.net.edge_count();
     let d = sub.zone_distances_until(graph, zones, cancel)?;
+    let edges = &sub.net.edges;
+    let band_m = adaptive_band_m(
+        params,
+        d.zone_m
+            .iter()
+            .zip(edges)
+            .map(|(&z, &e)| (z, graph.edge(e).length_m)),
+    );
+    let roads = params.main_road.iter().any(|&w| w > 0.0);
     Ok(EdgeScores {
-        haz: d.zone_m.iter().map(|&z| params.haz_at(z)).collect(),
+        haz: d.zone_m.iter().map(|&z| params.haz_at(z, band_m)).collect(),
+        road: match roads {
+            true => edges
+                .iter()
+                .map(|&e| params.main_road_at(graph.edge(e).class()))
+                .collect(),
+            false => vec![0.0; m],
+        },
+        band_m,
         pa: d.intersection_m.iter().map(|&i| params.pa_at(i)).collect(),
         distances: Arc::clone(&d),
         bc: sub.scaled(params.bc_max),

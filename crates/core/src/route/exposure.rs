@@ -8,27 +8,24 @@ use crate::hazard::{HazardParams, ProjectedZones};
 use crate::subnet::SubNetwork;
 use serde::Serialize;
 
-/// Highway classes counted as busy main roads in exposure reports.
-pub const MAIN_ROADS: &[&str] = &[
-    "trunk",
-    "trunk_link",
-    "primary",
-    "primary_link",
-    "secondary",
-    "secondary_link",
-    "tertiary",
-    "tertiary_link",
-];
-
 /// Why a route is what it is: its exposure to each hazard.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Exposure {
-    /// Metres in each HAZ band (0-100, 100-200, 200-300 m by default).
+    /// Metres in each HAZ band (bands of [`super::RouteOutcome::band_m`]: 0-100,
+    /// 100-200, 200-300 m with the study's fixed bands).
     pub band_m: [f64; 3],
+    /// Metres inside a shared space (within [`crate::hazard::INSIDE_M`] of it; part of
+    /// `band_m[0]`).
+    pub inside_m: f64,
+    /// The penalty the route's cost charges for all of it, metres: cost minus length under
+    /// the full social weights, the measure the social route minimises beside its length.
+    pub penalty_m: f64,
     /// Distinct specific intersections passed within the PA radius.
     pub intersections_passed: usize,
-    /// Metres on main roads (primary, secondary, tertiary and links).
+    /// Metres on main roads (trunk, primary, secondary, tertiary and links).
     pub main_road_m: f64,
+    /// Of those, metres on trunk, primary, secondary and tertiary roads.
+    pub main_road_class_m: [f64; 4],
     /// Metres with a PMD lane.
     pub lane_m: f64,
     /// Sum of scaled BC over the path's edges.
@@ -39,7 +36,9 @@ pub struct Exposure {
     pub edges: usize,
 }
 
-/// The exposure of the path `local` (local edge ids of `net`).
+/// The exposure of the path `local` (local edge ids of `net`) on a trip whose shortest
+/// path is `lsp_m` long.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn exposure(
     graph: &StreetGraph,
     net: &SubNetwork,
@@ -47,12 +46,16 @@ pub(super) fn exposure(
     zones: &ProjectedZones,
     frame: &LocalFrame,
     params: &HazardParams,
+    lsp_m: f64,
     local: &[u32],
 ) -> Exposure {
     let mut x = Exposure {
         band_m: [0.0; 3],
+        inside_m: 0.0,
+        penalty_m: 0.0,
         intersections_passed: 0,
         main_road_m: 0.0,
+        main_road_class_m: [0.0; 4],
         lane_m: 0.0,
         bc_sum: 0.0,
         score_sum: 0.0,
@@ -63,12 +66,18 @@ pub(super) fn exposure(
     for &e in local {
         let ei = e as usize;
         let edge = graph.edge(net.edges[ei]);
-        if let Some(b) = params.band_of(scores.distances.zone_m[ei]) {
+        let zone_m = scores.distances.zone_m[ei];
+        if let Some(b) = HazardParams::band_at(zone_m, scores.band_m) {
             x.band_m[b] += edge.length_m;
         }
-        if MAIN_ROADS.contains(&edge.highway()) {
-            x.main_road_m += edge.length_m;
+        if zone_m < crate::hazard::INSIDE_M {
+            x.inside_m += edge.length_m;
         }
+        if let Some(r) = edge.class().main_rank() {
+            x.main_road_m += edge.length_m;
+            x.main_road_class_m[r] += edge.length_m;
+        }
+        x.penalty_m += params.penalty_m(scores.score(ei), edge.length_m, lsp_m, edge.way.has_lane);
         if edge.way.has_lane {
             x.lane_m += edge.length_m;
         }

@@ -16,7 +16,7 @@ pub use battery::{
     BatteryOutcome, ChargingStop, MAX_STATIONS_TRIED, route_with_battery, route_with_battery_until,
 };
 pub use costing::{EdgeScores, score_edges, score_edges_until};
-pub use exposure::{Exposure, MAIN_ROADS};
+pub use exposure::Exposure;
 pub use search::{DETOUR_STEPS, DetourCap};
 
 use crate::geometry::{LocalFrame, LonLat};
@@ -248,6 +248,9 @@ pub struct RouteOutcome {
     pub social_exposure: Exposure,
     /// Exposure of the shortest route.
     pub shortest_exposure: Exposure,
+    /// Width of one HAZ band in the box, metres (`params.band_m`, or narrower where the
+    /// box is dense with zones: [`crate::hazard::adaptive_band_m`]).
+    pub band_m: f64,
     /// The box used.
     pub square: SquareBox,
     /// Sub-network nodes.
@@ -399,13 +402,21 @@ pub fn route_until(
     let projected = ProjectedZones::new(q.zones, &frame);
     let exposure = |local: &[u32]| {
         exposure::exposure(
-            graph, &sub.net, &scores, &projected, &frame, &q.params, local,
+            graph,
+            &sub.net,
+            &scores,
+            &projected,
+            &frame,
+            &q.params,
+            found.lsp_m,
+            local,
         )
     };
     Ok(RouteOutcome {
         increment_pct: (social.length_m / shortest.length_m - 1.0) * 100.0,
         social_exposure: exposure(&found.social),
         shortest_exposure: exposure(&found.shortest),
+        band_m: scores.band_m,
         social,
         shortest,
         lsp_m: found.lsp_m,

@@ -111,12 +111,13 @@ impl Params {
 #[derive(Debug, Clone, Default, Deserialize, IntoParams, ToSchema)]
 #[into_params(parameter_in = Query)]
 pub struct HazardQuery {
-    /// A column of the study's Table 1 (default `table1-col2`).
+    /// A named costing: `exposure` (the default: every metre of exposure charged), `study`
+    /// (equation 2 with Table 1, column 2) or a Table 1 column.
     #[serde(default)]
     #[param(schema_with = preset_schema)]
     #[schema(schema_with = preset_schema)]
     pub preset: Option<String>,
-    /// Three HAZ scores (each 0-10) for the 0-100, 100-200 and 200-300 m bands.
+    /// Three HAZ scores (each 0-10) for the first, second and third band.
     #[serde(default, deserialize_with = "de::numbers3")]
     #[param(schema_with = haz_schema)]
     #[schema(schema_with = haz_body_schema)]
@@ -151,17 +152,33 @@ pub struct HazardQuery {
     #[param(minimum = 0.0, maximum = 100.0)]
     #[schema(minimum = 0.0, maximum = 100.0)]
     pub no_lane_penalty: Option<f64>,
-    /// `per_edge` (the study's equation 2, default) or `per_metre`.
+    /// `per_metre` (the default costing) or `per_edge` (the study's equation 2).
     #[serde(default)]
     #[param(schema_with = penalty_schema)]
     #[schema(schema_with = penalty_schema)]
     pub penalty: Option<String>,
-    /// Factor of the `per_metre` penalty, 0-1000 (default 10; applies to `penalty=per_metre`
-    /// only, ignored otherwise).
+    /// Factor of the `per_metre` penalty, 0-1000 (the preset's: 1 with `exposure`; 10 when
+    /// `penalty=per_metre` turns a per-edge preset; ignored with `per_edge`).
     #[serde(default, deserialize_with = "de::number")]
     #[param(minimum = 0.0, maximum = 1000.0)]
     #[schema(minimum = 0.0, maximum = 1000.0)]
     pub factor: Option<f64>,
+    /// Score inside a shared space, 0-10 (0: the first band's).
+    #[serde(default, deserialize_with = "de::number")]
+    #[param(minimum = 0.0, maximum = 10.0)]
+    #[schema(minimum = 0.0, maximum = 10.0)]
+    pub inside: Option<f64>,
+    /// Four scores (each 0-10) for trunk, primary, secondary and tertiary roads.
+    #[serde(default, deserialize_with = "de::scores4")]
+    #[param(schema_with = main_road_schema)]
+    #[schema(schema_with = main_road_body_schema)]
+    pub main_road: Option<[f64; 4]>,
+    /// Adaptive bands: the largest share of the box's street length the first band may
+    /// cover, 0-1 (0: fixed bands of `band_m`).
+    #[serde(default, deserialize_with = "de::number")]
+    #[param(minimum = 0.0, maximum = 1.0)]
+    #[schema(minimum = 0.0, maximum = 1.0)]
+    pub band_share: Option<f64>,
 }
 
 impl HazardQuery {
@@ -193,6 +210,11 @@ impl HazardQuery {
             &mut p.no_lane_penalty,
             finite("no_lane_penalty", self.no_lane_penalty)?,
         );
+        if let Some(m) = self.main_road {
+            p.main_road = m;
+        }
+        set(&mut p.inside, finite("inside", self.inside)?);
+        set(&mut p.band_share, finite("band_share", self.band_share)?);
         let factor = finite("factor", self.factor)?;
         if let Some(f) = factor
             && !(0.0..=1000.0).contains(&f)
@@ -203,10 +225,16 @@ impl HazardQuery {
         }
         match self.penalty.as_deref() {
             // `factor` belongs to `per_metre`; with `per_edge` there is nothing to scale.
-            None | Some("per_edge") => {}
-            Some("per_metre") => {
-                p.penalty = Penalty::PerMetre {
-                    factor: factor.unwrap_or(10.0),
+            Some("per_edge") => p.penalty = Penalty::PerEdge,
+            None | Some("per_metre") => {
+                let preset = match p.penalty {
+                    Penalty::PerMetre { factor } => Some(factor),
+                    Penalty::PerEdge => None,
+                };
+                if self.penalty.is_some() || preset.is_some() {
+                    p.penalty = Penalty::PerMetre {
+                        factor: factor.or(preset).unwrap_or(10.0),
+                    }
                 }
             }
             Some(other) => {
@@ -280,20 +308,42 @@ pub fn string_enum(values: &[&str]) -> ObjectBuilder {
         .enum_values(Some(values.iter().copied()))
 }
 
-/// `preset`: the Table 1 columns.
+/// `preset`: the default costing, the study's and the Table 1 columns.
 pub fn preset_schema() -> ObjectBuilder {
     string_enum(shyway_core::hazard::PRESETS)
-        .examples([Value::from("table1-col2")])
+        .examples([Value::from("exposure"), Value::from("study")])
         .description(Some(
-            "A column of the study's Table 1 (default `table1-col2`); other parameters override it.",
+            "A named costing: `exposure` (default: every metre of exposure charged), `study` \
+             (equation 2, Table 1 column 2) or a Table 1 column; other parameters override it.",
         ))
 }
 
 /// `penalty`.
 pub fn penalty_schema() -> ObjectBuilder {
     string_enum(&["per_edge", "per_metre"]).description(Some(
-        "`per_edge` (the study's equation 2, default) or `per_metre` (with `factor`).",
+        "`per_metre` (the default costing, with `factor`) or `per_edge` (the study's equation 2).",
     ))
+}
+
+/// Four main-road scores, each 0 to 10.
+pub const SCORES4_PATTERN: &str = r"^(-0+(\.0+)?|0*(10(\.0+)?|[0-9](\.[0-9]+)?))(,(-0+(\.0+)?|0*(10(\.0+)?|[0-9](\.[0-9]+)?))){3}$";
+
+/// `main_road` in a query.
+pub fn main_road_schema() -> ObjectBuilder {
+    text(SCORES4_PATTERN)
+        .examples([Value::from("0.6,0.45,0.3,0.15")])
+        .description(Some(
+            "Four scores (each 0-10) for trunk, primary, secondary and tertiary roads.",
+        ))
+}
+
+/// `main_road` in a JSON body: four scores, or the query form.
+pub fn main_road_body_schema() -> Schema {
+    let list = Array::builder()
+        .items(number_in(0.0, 10.0))
+        .min_items(Some(4))
+        .max_items(Some(4));
+    one_of_text(list.into(), SCORES4_PATTERN)
 }
 
 fn number_in(lo: f64, hi: f64) -> ObjectBuilder {
@@ -411,6 +461,14 @@ pub mod de {
         numbers(
             d,
             "three HAZ scores, for 0-100, 100-200 and 200-300 m (haz takes three scores)",
+        )
+    }
+
+    /// Four scores (main roads by class).
+    pub fn scores4<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 4]>, D::Error> {
+        numbers(
+            d,
+            "four scores, for trunk, primary, secondary and tertiary roads",
         )
     }
 

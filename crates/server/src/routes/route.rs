@@ -372,12 +372,20 @@ impl LineString {
 /// What a route passes: metres in the zone bands, intersections, main roads, lanes.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct ExposureReport {
-    /// Metres within the 0-100, 100-200 and 200-300 m bands of a shared space.
+    /// Metres within the first, second and third band of a shared space (bands
+    /// `meta.band_width_m` wide: 0-100, 100-200 and 200-300 m with the study's bands).
     pub band_m: [f64; 3],
+    /// Metres inside a shared space (part of `band_m[0]`).
+    pub inside_m: f64,
+    /// The penalty the social cost charges for this route, metres (cost minus length under
+    /// the request's weights): what the social route keeps at or below the shortest's.
+    pub penalty_m: f64,
     /// Specific intersections passed.
     pub intersections_passed: usize,
     /// Metres on main roads.
     pub main_road_m: f64,
+    /// Of those, metres on trunk, primary, secondary and tertiary roads (with their links).
+    pub main_road_class_m: [f64; 4],
     /// Share of the length on main roads.
     pub main_road_share: f64,
     /// Metres on roads with a cycle lane.
@@ -394,8 +402,11 @@ impl ExposureReport {
     fn new(x: &Exposure, length_m: f64) -> Self {
         ExposureReport {
             band_m: x.band_m.map(round1),
+            inside_m: round1(x.inside_m),
+            penalty_m: round1(x.penalty_m),
             intersections_passed: x.intersections_passed,
             main_road_m: round1(x.main_road_m),
+            main_road_class_m: x.main_road_class_m.map(round1),
             main_road_share: if length_m > 0.0 {
                 round3(x.main_road_m / length_m)
             } else {
@@ -540,6 +551,34 @@ pub struct RouteTimings {
     pub total: f64,
 }
 
+/// The promise of a social route: never more exposed than the shortest route under the
+/// measure it minimises. A route minimises `length + penalty`; being at least as long as
+/// the shortest route, its penalty is at most the shortest's (with any detour cap, which
+/// only scales the penalty down).
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct PromiseReport {
+    /// The measure: `penalty_m`, metres of cost charged for exposure.
+    pub measure: &'static str,
+    /// The social route's penalty, metres.
+    pub social_penalty_m: f64,
+    /// The shortest route's penalty, metres.
+    pub shortest_penalty_m: f64,
+    /// Whether the social route's is at most the shortest's.
+    pub kept: bool,
+}
+
+impl PromiseReport {
+    fn new(social: &Exposure, shortest: &Exposure) -> Self {
+        PromiseReport {
+            measure: "penalty_m",
+            social_penalty_m: round1(social.penalty_m),
+            shortest_penalty_m: round1(shortest.penalty_m),
+            // Sums over different edge orders: allow their rounding.
+            kept: social.penalty_m <= shortest.penalty_m + 1e-6 * (1.0 + shortest.penalty_m),
+        }
+    }
+}
+
 /// The parameters in force and what the answer cost.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct RouteMeta {
@@ -558,8 +597,14 @@ pub struct RouteMeta {
     pub increment_pct: f64,
     /// Distances from the points to the network, metres.
     pub snap_m: [f64; 2],
+    /// Width of one hazard band in this box, metres: `params.band_m`, or narrower where
+    /// the box is dense with shared spaces (`params.band_share`).
+    pub band_width_m: f64,
+    /// The social route's promise, checked on this answer.
+    pub promise: PromiseReport,
     /// The hyperparameters in force (`HazardParams`: `haz`, `band_m`, `pa`, `pa_radius_m`,
-    /// `bc_max`, `ic_max`, `no_lane_penalty`, `penalty`, `max_detour`).
+    /// `bc_max`, `ic_max`, `no_lane_penalty`, `penalty`, `max_detour`, `inside`,
+    /// `main_road`, `band_share`).
     #[schema(value_type = Object)]
     pub params: HazardParams,
     /// Betweenness: `{"mode": "exact"}` or `{"mode": "sampled", "sources", "seed"}`.
@@ -666,6 +711,8 @@ pub fn outcome_geojson(
             lsp_m: round1(o.lsp_m),
             increment_pct: round3(o.increment_pct),
             snap_m: o.snap_m.map(round1),
+            band_width_m: round1(o.band_m),
+            promise: PromiseReport::new(&o.social_exposure, &o.shortest_exposure),
             params: req.params.clone(),
             bc: req.bc,
             bc_cached: o.bc_cached,

@@ -15,7 +15,7 @@
 //!
 //! **Intersections** (micro). A *main junction node* is a node where roads (vehicle
 //! `highway` classes) meet with at least three arms and at least one arm is a main road
-//! ([`MAIN_ROADS`]: trunk, primary, secondary, tertiary and their links).
+//! ([`HighwayClass::is_main_road`]: trunk, primary, secondary, tertiary and their links).
 //! - *Signalised junctions*: each `highway=traffic_signals` node on a road marks the main
 //!   junction node nearest to it within [`SIGNAL_M`] (signals stand on the approaches);
 //!   signals with none (mid-block pedestrian lights, signals on minor roads only) are left
@@ -45,6 +45,7 @@
 //! [`MapZonesReport`]: how many zones each tag produced and what was left out, and why.
 
 use crate::geometry::{LocalFrame, LonLat};
+use crate::highway::HighwayClass;
 use crate::ids::OsmNodeId;
 use crate::osm::{OsmData, charging_tag};
 use crate::profile::{Profile, TagLookup};
@@ -66,30 +67,6 @@ pub const SIGNAL_M: f64 = 30.0;
 pub const CLUSTER_M: f64 = 35.0;
 /// A cycle crossing within this many metres of a junction node is a PMD provision.
 pub const PROVISION_M: f64 = 30.0;
-
-/// Main road classes: a junction counts where one of them meets other roads (the same
-/// classes the exposure reports count as main roads).
-pub use crate::route::MAIN_ROADS;
-
-/// Road classes whose ways are the arms of a junction (footways and cycleways are not).
-const ROADS: &[&str] = &[
-    "motorway",
-    "motorway_link",
-    "trunk",
-    "trunk_link",
-    "primary",
-    "primary_link",
-    "secondary",
-    "secondary_link",
-    "tertiary",
-    "tertiary_link",
-    "unclassified",
-    "residential",
-    "living_street",
-    "service",
-    "road",
-    "busway",
-];
 
 /// Keys whose `yes` says a charging station serves bicycles or scooters.
 const PMD_VEHICLES: &[&str] = &["bicycle", "scooter", "electric_scooter", "pmd", "moped"];
@@ -489,7 +466,7 @@ fn intersections(
     let mut crossing_points: Vec<[f64; 2]> = Vec::new();
     for w in &data.ways {
         let highway = w.tag("highway").unwrap_or("");
-        let road = ROADS.contains(&highway);
+        let road = HighwayClass::parse(highway).is_road();
         let cycleway = highway == "cycleway";
         if !road && !cycleway {
             let crossing_way = matches!(w.tag("footway").or(w.tag("path")), Some("crossing"))
@@ -502,7 +479,7 @@ fn intersections(
         if cycleway && w.tag("cycleway") == Some("crossing") {
             crossing_points.extend(w.nodes.iter().filter_map(pos));
         }
-        let main = MAIN_ROADS.contains(&highway);
+        let main = HighwayClass::parse(highway).is_main_road();
         let lane = lanes.has_lane(w);
         let last = w.nodes.len().saturating_sub(1);
         for (i, n) in w.nodes.iter().enumerate() {
@@ -552,7 +529,7 @@ fn intersections(
         .iter()
         .filter(|w| {
             matches!(w.tag("junction"), Some("roundabout" | "circular"))
-                && ROADS.contains(&w.tag("highway").unwrap_or(""))
+                && HighwayClass::parse(w.tag("highway").unwrap_or("")).is_road()
         })
         .collect();
     let mut sets = UnionFind::new(ring_ways.len());

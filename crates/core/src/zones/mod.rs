@@ -4,12 +4,15 @@
 //! `shared_space` (a zone centre, or a Polygon zone: meso-unavailability),
 //! `intersection` (micro-unavailability) or `charging_station`, and optionally `name`; other
 //! properties are ignored. Without a zones file the zones can be derived from the map's own
-//! tags ([`zones_from_map`], rules in [`crate::mapzones`]); [`Zones::to_geojson`] writes
+//! tags ([`zones_from_map`], rules in [`from_map`]); [`Zones::to_geojson`] writes
 //! them back in the format read here, so that an office can edit and reload them.
 
 use crate::geometry::{BBox, LonLat};
 use crate::osm::OsmData;
 use serde::Serialize;
+
+pub mod field;
+pub mod from_map;
 
 /// What a zone means for the hazard model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -93,7 +96,7 @@ pub struct Zones {
     pub source: ZoneSource,
     /// For zones derived from the map: which tags produced how many.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub report: Option<crate::mapzones::MapZonesReport>,
+    pub report: Option<from_map::MapZonesReport>,
 }
 
 /// Largest number of features a zones document may hold.
@@ -328,9 +331,9 @@ impl Zones {
 
 /// Zones derived from the map's tags: merged shared-space precincts, signalised junctions
 /// and roundabouts on main roads without a cycle provision, and charging stations, with a
-/// report of which tags produced how many ([`Zones::report`]). Rules: [`crate::mapzones`].
+/// report of which tags produced how many ([`Zones::report`]). Rules: [`from_map`].
 pub fn zones_from_map(data: &OsmData) -> Zones {
-    crate::mapzones::derive(data)
+    from_map::derive(data)
 }
 
 #[cfg(test)]
