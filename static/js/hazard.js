@@ -24,11 +24,17 @@ export function setSliders(p) {
   }
 }
 
-/** The hazard parameters as query parameters: the preset, or the sliders' values. */
+/** The hazard parameters as query parameters: the preset, or the sliders' values (on the
+ * study's equation, whose scale the sliders have). */
 export function hazardParams() {
   if ($('preset').value !== 'custom') return { preset: $('preset').value };
   const v = (id) => String(Number($(id).value));
-  return { haz: [v('haz0'), v('haz1'), v('haz2')].join(','), pa: v('pa'), bc_max: v('bc_max') };
+  return {
+    preset: 'study',
+    haz: [v('haz0'), v('haz1'), v('haz2')].join(','),
+    pa: v('pa'),
+    bc_max: v('bc_max'),
+  };
 }
 
 export const bcGroup = L.layerGroup();
@@ -50,7 +56,8 @@ function edgeTip(p) {
   el.appendChild(
     document.createTextNode(
       'score ' + fixed(p.score, 3) + ' = HAZ ' + fixed(p.haz, 2) + ' + PA ' + fixed(p.pa, 2) +
-        ' + BC ' + fixed(p.bc, 3) + (p.ic ? ' + IC ' + fixed(p.ic, 3) : '')
+        ' + BC ' + fixed(p.bc, 3) + (p.ic ? ' + IC ' + fixed(p.ic, 3) : '') +
+        (p.road ? ' + road ' + fixed(p.road, 2) : '')
     )
   );
   return el;

@@ -144,24 +144,31 @@ impl HazardParams {
     /// where it leaves exposure behind (what a route minimises, `length + penalty`, makes
     /// the social route's penalty never above the shortest route's).
     ///
-    /// Per metre of edge, in metres of cost: inside a shared space 1.2, in its first,
-    /// second and third band 0.8, 0.4 and 0.15, within 30 m of a specific intersection
-    /// 0.6, on a trunk, primary, secondary or tertiary road 0.6, 0.45, 0.3 and 0.15, and
-    /// up to 0.3 by betweenness; bands of at most 100 m, narrowed so that the first holds
-    /// at most 10 % of a box's street length. Calibrated on six cities (docs/cities.md).
+    /// Scores per metre of edge, each times `factor` 1.8 in metres of cost: inside a
+    /// shared space 3, in its first, second and third band 1.5, 0.6 and 0.2, within 30 m
+    /// of a specific intersection 2 (on at most 60 m of an edge), on a trunk, primary,
+    /// secondary or tertiary road 0.5, and up to 0.3 by betweenness; bands of at most
+    /// 100 m, narrowed so that the first holds at most 10 % of a box's street length.
+    ///
+    /// Calibrated on seeded pairs in six cities and Porto's centre, both profiles
+    /// (tests/load/promise.py, docs/promise.md): stronger zone scores leave more routes
+    /// on main roads, stronger main-road scores push more into zones, a larger factor
+    /// lengthens São Paulo's routes past a 20 % median increment. Main roads score alike
+    /// by class: by class, a route trades a short primary for a long tertiary and meets
+    /// more main road in all.
     pub fn exposure() -> Self {
         Self {
-            haz: [0.8, 0.4, 0.15],
+            haz: [1.5, 0.6, 0.2],
             band_m: 100.0,
-            pa: 0.6,
+            pa: 2.0,
             pa_radius_m: 30.0,
             bc_max: 0.3,
             ic_max: 0.0,
             no_lane_penalty: 0.0,
-            penalty: Penalty::PerMetre { factor: 1.0 },
+            penalty: Penalty::PerMetre { factor: 1.8 },
             max_detour: 0.0,
-            inside: 1.2,
-            main_road: [0.6, 0.45, 0.3, 0.15],
+            inside: 3.0,
+            main_road: [0.5; 4],
             band_share: 0.1,
         }
     }
@@ -839,6 +846,11 @@ impl ProjectedZones {
         self.xy_distances(frame.project(p))
     }
 
+    /// Distance from a projected point to the nearest shared space, 0 inside a polygon.
+    pub(crate) fn shared_space_at(&self, p: [f64; 2]) -> f64 {
+        self.shared().point_distance(p)
+    }
+
     fn xy_distances(&self, p: [f64; 2]) -> ZoneDistances {
         ZoneDistances {
             shared_space_m: self.shared().point_distance(p),
@@ -1231,7 +1243,7 @@ mod tests {
         assert_eq!(p.haz_at(5.0, 20.0), p.haz[0]);
         assert_eq!(p.haz_at(25.0, 20.0), p.haz[1]);
         assert_eq!(p.haz_at(60.0, 20.0), 0.0);
-        assert!(p.main_road_at(HighwayClass::Trunk) > p.main_road_at(HighwayClass::Tertiary));
+        assert!(p.main_road_at(HighwayClass::Tertiary) > 0.0);
         assert_eq!(p.main_road_at(HighwayClass::MinorRoad), 0.0);
         // Per metre: a 200 m edge pays twice what a 100 m edge with the same score pays.
         assert_eq!(

@@ -13,6 +13,7 @@ use crate::hazard::ProjectedZones;
 use crate::subnet::{SquareBox, SubNetwork};
 use crate::zones::Zones;
 use crate::zones::field::{ZoneField, par_map_until};
+use crate::zones::profile::{self, ExposureProfiles};
 use rustc_hash::FxHashMap;
 use serde::{Deserialize, Serialize};
 use shyway_cancel::{Cancel, Cancelled};
@@ -105,6 +106,8 @@ pub struct EdgeZoneDistances {
     pub zone_m: Vec<f64>,
     /// To the nearest specific intersection, metres.
     pub intersection_m: Vec<f64>,
+    /// How far each stretch of an edge runs from the nearest shared space.
+    pub profiles: ExposureProfiles,
 }
 
 impl SubnetBc {
@@ -249,6 +252,9 @@ impl SubnetBc {
                 EdgeZoneDistances {
                     zone_m,
                     intersection_m,
+                    profiles: field
+                        .profiles()
+                        .gather(self.net.edges.iter().map(|e| e.ix())),
                 }
             }
             None => self.measure_zone_distances(graph, zones, cancel)?,
@@ -273,15 +279,21 @@ impl SubnetBc {
         let frame = LocalFrame::new(self.square.center);
         let projected = ProjectedZones::new(zones, &frame);
         // Edges are independent: measured in parallel, in order.
-        let (zone_m, intersection_m) = par_map_until(&self.net.edges, cancel, |&e| {
-            let z = projected.distances(graph.edge(e), &frame);
-            (z.shared_space_m, z.intersection_m)
-        })?
-        .into_iter()
-        .unzip();
+        let measured = par_map_until(&self.net.edges, cancel, |&e| {
+            let edge = graph.edge(e);
+            let z = projected.distances(edge, &frame);
+            let line: Vec<[f64; 2]> = edge.geometry.iter().map(|p| frame.project(*p)).collect();
+            (z, profile::measure(&projected, &line, z.shared_space_m))
+        })?;
+        let profiles = ExposureProfiles::from_profiles(measured.iter().map(|m| m.1.clone()));
+        let (zone_m, intersection_m) = measured
+            .into_iter()
+            .map(|(z, _)| (z.shared_space_m, z.intersection_m))
+            .unzip();
         Ok(EdgeZoneDistances {
             zone_m,
             intersection_m,
+            profiles,
         })
     }
 

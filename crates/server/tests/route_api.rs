@@ -52,7 +52,21 @@ async fn route_returns_social_and_shortest_with_an_explanation() {
     let meta = &body["meta"];
     assert_eq!(meta["box"].as_array().unwrap().len(), 4);
     assert!(meta["subnetwork"]["nodes"].as_u64().unwrap() > 1000);
-    assert_eq!(meta["params"]["haz"], json!([0.2, 0.16, 0.12]));
+    // The default costing: per metre of exposure, and the promise checked on the answer.
+    assert_eq!(meta["params"]["haz"], json!([1.5, 0.6, 0.2]));
+    assert_eq!(meta["promise"]["measure"], "penalty_m");
+    assert_eq!(meta["promise"]["kept"], true, "{}", meta["promise"]);
+    assert!(
+        social["exposure"]["penalty_m"].as_f64().unwrap()
+            <= shortest["exposure"]["penalty_m"].as_f64().unwrap()
+    );
+    assert!(meta["band_width_m"].as_f64().unwrap() <= 100.0);
+    let (status, study) = get(&format!("/route?{PAIR}&profile=type1&preset=study")).await;
+    assert_eq!(status, StatusCode::OK, "{study}");
+    assert_eq!(study["meta"]["params"]["haz"], json!([0.2, 0.16, 0.12]));
+    assert_eq!(study["meta"]["params"]["penalty"], "per_edge");
+    assert_eq!(study["meta"]["band_width_m"], json!(100.0));
+    assert_eq!(study["meta"]["promise"]["kept"], true);
     assert!(
         meta["attribution"]
             .as_str()
@@ -262,7 +276,7 @@ async fn hazard_layer_shows_the_subnetwork_with_scores_zones_and_classed_nodes()
         .unwrap();
     for key in [
         "u", "v", "key", "way_id", "highway", "length_m", "haz", "pa", "ic", "bc_raw", "bc",
-        "score",
+        "road", "score",
     ] {
         assert!(edge["properties"].get(key).is_some(), "edge property {key}");
     }
@@ -270,9 +284,10 @@ async fn hazard_layer_shows_the_subnetwork_with_scores_zones_and_classed_nodes()
         .iter()
         .filter_map(|f| f["properties"]["bc"].as_f64())
         .fold(0.0, f64::max);
+    let bc_max = shyway_core::HazardParams::default().bc_max;
     assert!(
-        (max_bc - 0.06).abs() < 1e-12,
-        "BC scaled to [0, 0.06]: {max_bc}"
+        (max_bc - bc_max).abs() < 1e-12,
+        "BC scaled to [0, {bc_max}]: {max_bc}"
     );
     assert!(
         features

@@ -3,7 +3,7 @@
 //! the box's band width ([`adaptive_band_m`]). The search turns them into weights.
 
 use crate::graph::StreetGraph;
-use crate::hazard::{HazardParams, adaptive_band_m};
+use crate::hazard::{HazardParams, Penalty, adaptive_band_m};
 use crate::subnet_bc::{EdgeZoneDistances, SubnetBc};
 use crate::usage::UsageDensity;
 use crate::zones::Zones;
@@ -62,16 +62,41 @@ pub fn score_edges_until(
     let m = sub.net.edge_count();
     let d = sub.zone_distances_until(graph, zones, cancel)?;
     let edges = &sub.net.edges;
-    let band_m = adaptive_band_m(
-        params,
-        d.zone_m
-            .iter()
-            .zip(edges)
-            .map(|(&z, &e)| (z, graph.edge(e).length_m)),
-    );
+    let length = |i: usize| graph.edge(edges[i]).length_m;
+    let stretches = |i: usize| d.profiles.stretches(i, length(i), d.zone_m[i]);
+    let band_m = adaptive_band_m(params, (0..m).flat_map(stretches));
+    let per_metre = matches!(params.penalty, Penalty::PerMetre { .. });
+    let haz = match per_metre {
+        // Each stretch pays its own band: the edge's HAZ is their length-weighted mean.
+        true => (0..m)
+            .map(|i| {
+                let len = length(i);
+                if !(len > 0.0) {
+                    return params.haz_at(d.zone_m[i], band_m);
+                }
+                stretches(i)
+                    .map(|(z, l)| params.haz_at(z, band_m) * l)
+                    .sum::<f64>()
+                    / len
+            })
+            .collect(),
+        // Equation 2: the edge's nearest point decides.
+        false => d.zone_m.iter().map(|&z| params.haz_at(z, band_m)).collect(),
+    };
+    let pa = (0..m)
+        .map(|i| {
+            let pa = params.pa_at(d.intersection_m[i]);
+            // Per metre, an intersection charges the metres within its radius (at most a
+            // diameter of the edge), not the whole of a long edge passing it.
+            match per_metre {
+                true if length(i) > 0.0 => pa * (2.0 * params.pa_radius_m / length(i)).min(1.0),
+                _ => pa,
+            }
+        })
+        .collect();
     let roads = params.main_road.iter().any(|&w| w > 0.0);
     Ok(EdgeScores {
-        haz: d.zone_m.iter().map(|&z| params.haz_at(z, band_m)).collect(),
+        haz,
         road: match roads {
             true => edges
                 .iter()
@@ -80,7 +105,7 @@ pub fn score_edges_until(
             false => vec![0.0; m],
         },
         band_m,
-        pa: d.intersection_m.iter().map(|&i| params.pa_at(i)).collect(),
+        pa,
         distances: Arc::clone(&d),
         bc: sub.scaled(params.bc_max),
         ic: match usage {

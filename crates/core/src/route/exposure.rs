@@ -12,7 +12,8 @@ use serde::Serialize;
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Exposure {
     /// Metres in each HAZ band (bands of [`super::RouteOutcome::band_m`]: 0-100,
-    /// 100-200, 200-300 m with the study's fixed bands).
+    /// 100-200, 200-300 m with the study's fixed bands), stretch by stretch
+    /// ([`crate::zones::profile`]).
     pub band_m: [f64; 3],
     /// Metres inside a shared space (within [`crate::hazard::INSIDE_M`] of it; part of
     /// `band_m[0]`).
@@ -66,12 +67,14 @@ pub(super) fn exposure(
     for &e in local {
         let ei = e as usize;
         let edge = graph.edge(net.edges[ei]);
-        let zone_m = scores.distances.zone_m[ei];
-        if let Some(b) = HazardParams::band_at(zone_m, scores.band_m) {
-            x.band_m[b] += edge.length_m;
-        }
-        if zone_m < crate::hazard::INSIDE_M {
-            x.inside_m += edge.length_m;
+        let d = &scores.distances;
+        for (zone_m, m) in d.profiles.stretches(ei, edge.length_m, d.zone_m[ei]) {
+            if let Some(b) = HazardParams::band_at(zone_m, scores.band_m) {
+                x.band_m[b] += m;
+            }
+            if zone_m < crate::hazard::INSIDE_M {
+                x.inside_m += m;
+            }
         }
         if let Some(r) = edge.class().main_rank() {
             x.main_road_m += edge.length_m;

@@ -18,6 +18,7 @@ use crate::graph::StreetGraph;
 use crate::hazard::{ProjectedZones, ZoneDistances};
 use crate::ids::{EdgeIx, NodeIx};
 use crate::zones::Zones;
+use crate::zones::profile::{self, ExposureProfiles};
 use rayon::prelude::*;
 use shyway_cancel::{Cancel, Cancelled};
 use std::time::Instant;
@@ -35,6 +36,7 @@ pub struct ZoneField {
     fingerprint: u64,
     edges: Vec<ZoneDistances>,
     nodes: Vec<ZoneDistances>,
+    profiles: ExposureProfiles,
     /// Latitude strips that held edges or nodes (frames built).
     pub strips: usize,
     /// Time the measuring took, milliseconds.
@@ -83,6 +85,7 @@ impl ZoneField {
             intersection_m: f64::NAN,
         };
         let mut edges = vec![empty; graph.edge_count()];
+        let mut profiles: Vec<Option<Vec<f64>>> = vec![None; graph.edge_count()];
         let mut nodes = vec![empty; graph.node_count()];
         let strips = by_strip.len();
         for (strip, (strip_edges, strip_nodes)) in by_strip {
@@ -102,21 +105,21 @@ impl ZoneField {
             let measured = par_map_until(&strip_edges, cancel, |&e| {
                 let (from, to) = graph.endpoints(EdgeIx(e));
                 let last = Some(nodes[to.ix()]).filter(|d| !d.shared_space_m.is_nan());
-                projected.distances_knowing_ends(
-                    graph.edge(EdgeIx(e)),
-                    &frame,
-                    nodes[from.ix()],
-                    last,
-                )
+                let edge = graph.edge(EdgeIx(e));
+                let d = projected.distances_knowing_ends(edge, &frame, nodes[from.ix()], last);
+                let line: Vec<[f64; 2]> = edge.geometry.iter().map(|p| frame.project(*p)).collect();
+                (d, profile::measure(&projected, &line, d.shared_space_m))
             })?;
-            for (&e, d) in strip_edges.iter().zip(measured) {
+            for (&e, (d, p)) in strip_edges.iter().zip(measured) {
                 edges[e as usize] = d;
+                profiles[e as usize] = p;
             }
         }
         Ok(Self {
             fingerprint: zones.fingerprint(),
             edges,
             nodes,
+            profiles: ExposureProfiles::from_profiles(profiles),
             strips,
             compute_ms: t.elapsed().as_secs_f64() * 1e3,
         })
@@ -142,9 +145,15 @@ impl ZoneField {
         self.nodes[n.ix()]
     }
 
+    /// The edges' exposure profiles, by edge index.
+    pub fn profiles(&self) -> &ExposureProfiles {
+        &self.profiles
+    }
+
     /// Bytes held on the heap.
     pub fn heap_bytes(&self) -> usize {
         (self.edges.capacity() + self.nodes.capacity()) * std::mem::size_of::<ZoneDistances>()
+            + self.profiles.heap_bytes()
     }
 }
 

@@ -13,6 +13,7 @@ use serde::Serialize;
 
 pub mod field;
 pub mod from_map;
+pub mod profile;
 
 /// What a zone means for the hazard model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]

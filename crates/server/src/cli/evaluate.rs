@@ -81,11 +81,16 @@ pub fn run(args: EvaluateArgs) -> anyhow::Result<()> {
         penalty: Penalty::PerMetre {
             factor: args.per_metre_factor,
         },
-        ..HazardParams::default()
+        ..HazardParams::study()
     };
     columns.push(Column {
         name: format!("col2-per-metre-x{}", args.per_metre_factor),
         params: per_metre,
+    });
+    // The service's default costing beside the study's columns.
+    columns.push(Column {
+        name: "exposure".into(),
+        params: HazardParams::exposure(),
     });
     let bc = match args.bc_sources {
         Some(k) => BcMode::Sampled {
@@ -227,7 +232,7 @@ fn table(
             penalty: Penalty::PerMetre {
                 factor: args.per_metre_factor,
             },
-            ..HazardParams::default()
+            ..HazardParams::study()
         });
         let study = STUDY
             .iter()

@@ -103,7 +103,7 @@ pub struct EdgeProperties {
     pub lane: bool,
     /// Metres.
     pub length_m: f64,
-    /// HAZ score.
+    /// HAZ score (per metre costing: the mean over the edge's stretches).
     pub haz: f64,
     /// PA score.
     pub pa: f64,
@@ -113,7 +113,9 @@ pub struct EdgeProperties {
     pub bc_raw: f64,
     /// Betweenness scaled to `[0, bc_max]`.
     pub bc: f64,
-    /// HAZ + PA + BC + IC.
+    /// Main-road score by road class.
+    pub road: f64,
+    /// HAZ + PA + BC + IC + main-road score.
     pub score: f64,
 }
 
@@ -285,6 +287,9 @@ pub struct LayerMeta {
     pub bc_ms: f64,
     /// Whether the betweenness came from the cache.
     pub bc_cached: bool,
+    /// Width of one hazard band in this box, metres (`params.band_m`, or narrower where
+    /// the box is dense with shared spaces: `params.band_share`).
+    pub band_width_m: f64,
     /// The hyperparameters in force (see `/route`'s `meta.params`).
     #[schema(value_type = Object)]
     pub params: HazardParams,
@@ -343,11 +348,12 @@ pub fn layer(
                 ic: scores.ic[i],
                 bc_raw: sub.bc_raw[i],
                 bc: scores.bc[i],
+                road: scores.road[i],
                 score: scores.score(i),
             },
         }));
     }
-    features.extend(zone_features(zones, &req.params, &req.bbox));
+    features.extend(zone_features(zones, &req.params, scores.band_m, &req.bbox));
     features.extend(node_features(&graph, &sub, zones, &req.params));
     let body = LayerCollection {
         kind: FeatureCollectionType::FeatureCollection,
@@ -361,6 +367,7 @@ pub fn layer(
             },
             bc_ms: sub.compute_ms,
             bc_cached: cached,
+            band_width_m: (scores.band_m * 10.0).round() / 10.0,
             params: req.params.clone(),
             zones: zones.source.clone(),
             attribution: ATTRIBUTION.to_string(),
@@ -369,7 +376,12 @@ pub fn layer(
     Ok((sub, body))
 }
 
-fn zone_features(zones: &Zones, params: &HazardParams, bbox: &BBox) -> Vec<LayerFeature> {
+fn zone_features(
+    zones: &Zones,
+    params: &HazardParams,
+    band_m: f64,
+    bbox: &BBox,
+) -> Vec<LayerFeature> {
     // Zones whose outer band could reach into the box.
     let margin = 3.0 * params.band_m.max(params.pa_radius_m) / 111_000.0;
     let grown = BBox {
@@ -397,7 +409,7 @@ fn zone_features(zones: &Zones, params: &HazardParams, bbox: &BBox) -> Vec<Layer
                 }),
             };
             let bands_m: Vec<f64> = match z.kind {
-                ZoneKind::SharedSpace => (1..=3).map(|k| k as f64 * params.band_m).collect(),
+                ZoneKind::SharedSpace => (1..=3).map(|k| k as f64 * band_m).collect(),
                 ZoneKind::Intersection => vec![params.pa_radius_m],
                 ZoneKind::ChargingStation => vec![],
             };

@@ -157,7 +157,7 @@ pub struct HazardQuery {
     #[param(schema_with = penalty_schema)]
     #[schema(schema_with = penalty_schema)]
     pub penalty: Option<String>,
-    /// Factor of the `per_metre` penalty, 0-1000 (the preset's: 1 with `exposure`; 10 when
+    /// Factor of the `per_metre` penalty, 0-1000 (the preset's: 1.8 with `exposure`; 10 when
     /// `penalty=per_metre` turns a per-edge preset; ignored with `per_edge`).
     #[serde(default, deserialize_with = "de::number")]
     #[param(minimum = 0.0, maximum = 1000.0)]
