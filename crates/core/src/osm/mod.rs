@@ -180,7 +180,12 @@ pub fn read_pbf(reader: impl Read + Send) -> Result<OsmData> {
         ),
         ..OsmData::default()
     };
+    let mut member_ways: HashMap<i64, Vec<OsmNodeId>> = HashMap::default();
+    let mut shared_relations = Vec::new();
     for part in parts {
+        shared_relations.extend(part.shared_relations);
+        // Only the members of shared-space relations are kept past the merge.
+        member_ways.extend(part.member_ways);
         data.nodes.extend(part.nodes);
         data.ways.extend(part.ways);
         data.shared_space_features.extend(part.features);
@@ -196,6 +201,17 @@ pub fn read_pbf(reader: impl Read + Send) -> Result<OsmData> {
         });
     }
     data.ways.sort_by_key(|w| w.id);
+    let wanted: rustc_hash::FxHashSet<i64> = shared_relations
+        .iter()
+        .flat_map(|r| r.outer.iter().copied())
+        .collect();
+    member_ways.retain(|id, _| wanted.contains(id));
+    data.shared_space_features.extend(relation_features(
+        &shared_relations,
+        &member_ways,
+        &data.ways,
+    ));
+    drop(member_ways);
     data.shared_space_features
         .sort_by(|a, b| a.source.cmp(&b.source));
     data.zone_nodes.sort_by_key(|n| n.id);
@@ -225,6 +241,10 @@ struct Partial {
     nodes: Vec<(OsmNodeId, LonLat)>,
     ways: Vec<OsmWay>,
     features: Vec<MapFeature>,
+    /// Untagged ways: the members of multipolygon relations, until their rings are built.
+    member_ways: Vec<(i64, Vec<OsmNodeId>)>,
+    /// Multipolygon relations that mark a shared space.
+    shared_relations: Vec<SharedRelation>,
     zone_nodes: Vec<OsmNode>,
     zone_ways: Vec<OsmWay>,
     obstacle_ways: Vec<ObstacleWay>,
@@ -307,6 +327,9 @@ fn absorb(data: &mut Partial, obj: osmpbfreader::OsmObj) {
                     point: None,
                 });
             }
+            if w.tags.is_empty() {
+                data.member_ways.push((w.id.0, nodes.clone()));
+            }
             if w.tags.tag("highway").is_some() {
                 data.ways.push(OsmWay {
                     id: OsmWayId(w.id.0),
@@ -321,6 +344,119 @@ fn absorb(data: &mut Partial, obj: osmpbfreader::OsmObj) {
                 });
             }
         }
-        osmpbfreader::OsmObj::Relation(_) => {}
+        osmpbfreader::OsmObj::Relation(r) => {
+            if r.tags.tag("type") == Some("multipolygon")
+                && let Some(reason) = shared_space_reason(&r.tags)
+            {
+                data.shared_relations.push(SharedRelation {
+                    id: r.id.0,
+                    reason,
+                    name: r.tags.tag("name").map(String::from),
+                    outer: r
+                        .refs
+                        .iter()
+                        .filter(|m| m.role != "inner")
+                        .filter_map(|m| m.member.way().map(|w| w.0))
+                        .collect(),
+                });
+            }
+        }
+    }
+}
+
+/// A multipolygon relation tagged as a shared space (a square, a pedestrian area, a
+/// market): Helsinki's Senaatintori and Kauppatori are mapped so.
+struct SharedRelation {
+    id: i64,
+    reason: String,
+    name: Option<String>,
+    /// Member ways of role `outer` (or no role).
+    outer: Vec<i64>,
+}
+
+/// The closed rings the ways `parts` (node lists) make when joined end to end; parts
+/// that close no ring are left out.
+fn join_rings(mut parts: Vec<Vec<OsmNodeId>>) -> Vec<Vec<OsmNodeId>> {
+    let mut rings = Vec::new();
+    parts.retain(|p| p.len() >= 2);
+    while let Some(mut ring) = parts.pop() {
+        // Bounded: each pass either closes the ring or consumes a part.
+        while ring.first() != ring.last() {
+            let end = *ring.last().expect("two nodes or more");
+            let Some(i) = parts
+                .iter()
+                .position(|p| p.first() == Some(&end) || p.last() == Some(&end))
+            else {
+                break;
+            };
+            let mut next = parts.swap_remove(i);
+            if next.first() != Some(&end) {
+                next.reverse();
+            }
+            ring.extend_from_slice(&next[1..]);
+        }
+        if ring.len() >= 4 && ring.first() == ring.last() {
+            rings.push(ring);
+        }
+    }
+    rings
+}
+
+/// The outer rings of the shared-space relations, as area features (holes left out: the
+/// monument in a square is still the square).
+fn relation_features(
+    relations: &[SharedRelation],
+    member_ways: &HashMap<i64, Vec<OsmNodeId>>,
+    highway_ways: &[OsmWay],
+) -> Vec<MapFeature> {
+    let nodes_of = |id: i64| -> Option<Vec<OsmNodeId>> {
+        member_ways.get(&id).cloned().or_else(|| {
+            highway_ways
+                .binary_search_by_key(&OsmWayId(id), |w| w.id)
+                .ok()
+                .map(|i| highway_ways[i].nodes.clone())
+        })
+    };
+    let mut out = Vec::new();
+    for r in relations {
+        let parts: Vec<Vec<OsmNodeId>> = r.outer.iter().filter_map(|&w| nodes_of(w)).collect();
+        for (k, ring) in join_rings(parts).into_iter().enumerate() {
+            out.push(MapFeature {
+                source: format!("relation/{}#{k}", r.id),
+                reason: r.reason.clone(),
+                name: r.name.clone(),
+                outline: ring,
+                point: None,
+                area: true,
+            });
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod relation_tests {
+    use super::*;
+
+    #[test]
+    fn ways_join_into_rings_in_either_direction_and_open_chains_are_left_out() {
+        let n = |ids: &[i64]| ids.iter().map(|&i| OsmNodeId(i)).collect::<Vec<_>>();
+        // Two halves of a square, the second drawn backwards; a closed way; an open chain.
+        let rings = join_rings(vec![
+            n(&[1, 2, 3]),
+            n(&[1, 4, 3]),
+            n(&[10, 11, 12, 10]),
+            n(&[20, 21]),
+        ]);
+        assert_eq!(rings.len(), 2, "{rings:?}");
+        assert!(rings.contains(&n(&[10, 11, 12, 10])));
+        let square = rings
+            .iter()
+            .find(|r| r.len() == 5)
+            .expect("the joined square");
+        assert_eq!(square.first(), square.last());
+        let mut inner: Vec<i64> = square[..4].iter().map(|x| x.0).collect();
+        inner.sort();
+        assert_eq!(inner, [1, 2, 3, 4]);
     }
 }
