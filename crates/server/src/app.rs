@@ -39,6 +39,7 @@ pub fn router(state: AppState) -> Router {
             get(routes::flows::get_flows).delete(routes::flows::delete_flows),
         )
         .route("/simulate/place", post(routes::place::post_simulate_place))
+        .route("/zones", get(routes::zones::get_zones))
         // Tiles, figures and the browser map (`/`, `/static/...`).
         .merge(routes::tiles::router(&state))
         .fallback(not_found)

@@ -197,6 +197,7 @@ pub async fn openapi_json(State(state): State<AppState>) -> Response {
         flows::get_flows,
         flows::delete_flows,
         crate::routes::place::post_simulate_place,
+        crate::routes::zones::get_zones,
         tiles::tilejson,
         tiles::base_tile,
         tiles::hazard_tile,

@@ -350,3 +350,37 @@ async fn battery_range_routes_via_the_charging_station_that_fits() {
         "{out}"
     );
 }
+
+#[tokio::test]
+async fn zones_are_listed_with_unique_names_and_found_without_case_or_accents() {
+    let (status, body) = get("/zones").await;
+    assert_eq!(status, StatusCode::OK, "{body}");
+    let features = body["features"].as_array().unwrap();
+    assert!(features.len() >= 20, "{}", features.len());
+    let mut names = std::collections::BTreeSet::new();
+    for (i, f) in features.iter().enumerate() {
+        assert_eq!(f["properties"]["id"], json!(i));
+        if let Some(n) = f["properties"]["name"].as_str() {
+            assert!(names.insert(n.to_string()), "{n} twice");
+        }
+    }
+    let (status, body) = get("/zones?kind=shared_space&q=VITTORIO%20emanuele").await;
+    assert_eq!(status, StatusCode::OK, "{body}");
+    let found = body["features"].as_array().unwrap();
+    assert!(!found.is_empty());
+    assert!(
+        found
+            .iter()
+            .all(|f| f["properties"]["kind"] == "shared_space")
+    );
+    // Milan's city file lists points: no area.
+    assert_eq!(found[0]["properties"]["area_m2"], json!(0.0));
+    for bad in [
+        "/zones?kind=square",
+        "/zones?colour=red",
+        "/zones?q=%20-%20",
+    ] {
+        let (status, body) = get(bad).await;
+        assert_eq!(status, StatusCode::BAD_REQUEST, "{bad}: {body}");
+    }
+}

@@ -262,6 +262,7 @@ pub fn derive(data: &OsmData) -> Zones {
     shared_spaces(data, &frame, &mut zones, &mut report);
     intersections(data, &frame, &mut zones, &mut report);
     charging_stations(data, &mut zones, &mut report);
+    super::names::disambiguate(&mut zones);
     Zones {
         zones,
         source: ZoneSource::Map,

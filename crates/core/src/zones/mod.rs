@@ -13,6 +13,7 @@ use serde::Serialize;
 
 pub mod field;
 pub mod from_map;
+pub mod names;
 pub mod profile;
 
 /// What a zone means for the hazard model.
@@ -71,6 +72,32 @@ impl Zone {
                     ring.iter().map(|p| p.lon).sum::<f64>() / n,
                     ring.iter().map(|p| p.lat).sum::<f64>() / n,
                 )
+            }
+        }
+    }
+
+    /// Area in square metres (0 for a point zone): the exterior ring's less the holes',
+    /// in a frame at the zone's anchor.
+    pub fn area_m2(&self) -> f64 {
+        use geo::Area;
+        match &self.shape {
+            ZoneShape::Point(_) => 0.0,
+            ZoneShape::Polygon(rings) => {
+                let frame = crate::geometry::LocalFrame::new(self.anchor());
+                let ring = |r: &Vec<LonLat>| {
+                    geo::LineString::from(
+                        r.iter()
+                            .map(|p| {
+                                let [x, y] = frame.project(*p);
+                                geo::coord! { x: x, y: y }
+                            })
+                            .collect::<Vec<_>>(),
+                    )
+                };
+                let Some((outer, holes)) = rings.split_first() else {
+                    return 0.0;
+                };
+                geo::Polygon::new(ring(outer), holes.iter().map(ring).collect()).unsigned_area()
             }
         }
     }
@@ -234,6 +261,7 @@ impl Zones {
             };
             zones.push(Zone { kind, name, shape });
         }
+        names::disambiguate(&mut zones);
         Ok(Self {
             zones,
             source,
@@ -339,6 +367,25 @@ pub fn zones_from_map(data: &OsmData) -> Zones {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_square_with_a_hole_has_the_area_between() {
+        let frame = crate::geometry::LocalFrame::new(LonLat::new(-8.61, 41.15));
+        let ring = |h: f64| {
+            let pts = [[-h, -h], [h, -h], [h, h], [-h, h], [-h, -h]];
+            pts.iter().map(|&p| frame.unproject(p)).collect::<Vec<_>>()
+        };
+        let z = Zone {
+            kind: ZoneKind::SharedSpace,
+            name: None,
+            shape: ZoneShape::Polygon(vec![ring(50.0), ring(10.0)]),
+        };
+        assert!(
+            (z.area_m2() - (10_000.0 - 400.0)).abs() < 1.0,
+            "{}",
+            z.area_m2()
+        );
+    }
+
     use super::*;
 
     #[test]

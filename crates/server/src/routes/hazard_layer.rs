@@ -189,7 +189,8 @@ pub struct ZoneProperties {
     pub bands_m: Vec<f64>,
 }
 
-fn zone_kinds() -> ObjectBuilder {
+/// The zone kinds' schema.
+pub fn zone_kinds() -> ObjectBuilder {
     string_enum(&["shared_space", "intersection", "charging_station"])
 }
 

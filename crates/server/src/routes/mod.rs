@@ -11,3 +11,4 @@ pub mod png;
 pub mod route;
 pub mod simulate;
 pub mod tiles;
+pub mod zones;

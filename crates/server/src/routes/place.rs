@@ -27,6 +27,7 @@ use shyway_core::geometry::LonLat;
 use shyway_core::place::{Place, PlaceError, PlaceLimits, PlaceOutline, build_place};
 use shyway_core::place_demand::{DemandError, DemandOptions, RouteDemand, entrance_demand_until};
 use shyway_core::zones::ZoneShape;
+use shyway_core::zones::names::FindError;
 use shyway_sim::place_scene::{
     PlaceFlow, PlaceSceneError, PlaceSceneSpec, SceneEntrance, build_place_scene, place_metrics,
 };
@@ -44,7 +45,8 @@ pub const MAX_PLACE_AGENTS: usize = 1_500;
 #[derive(Debug, Clone, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlaceSpec {
-    /// A zone of the loaded city: its index in `/health`'s zone list order, or its name.
+    /// A zone of the loaded city: its `id` in `GET /zones`, or its name (case and accents
+    /// ignored; a prefix that only one name has will do).
     #[serde(default)]
     pub zone: Option<String>,
     /// A GeoJSON Polygon in lon/lat (the exterior ring is used).
@@ -203,23 +205,10 @@ fn outline_of(state: &AppState, spec: &PlaceSpec) -> Result<(PlaceOutline, Strin
         ));
     }
     if let Some(z) = &spec.zone {
-        let zones = &state.city().zones.zones;
-        let found = z
-            .parse::<usize>()
-            .ok()
-            .and_then(|i| zones.get(i).map(|zone| (i, zone)))
-            .or_else(|| {
-                zones
-                    .iter()
-                    .enumerate()
-                    .find(|(_, zone)| zone.name.as_deref() == Some(z.as_str()))
-            });
-        let Some((i, zone)) = found else {
-            return Err(AppError::NotFound(format!(
-                "no zone {z:?} in this city ({} zones; give an index or a name)",
-                zones.len()
-            )));
-        };
+        let (i, zone) = state.city().zones.find(z).map_err(|e| match e {
+            FindError::NotFound { .. } => AppError::NotFound(e.to_string()),
+            FindError::Ambiguous { .. } => AppError::InvalidValue(e.to_string()),
+        })?;
         let label = zone.name.clone().unwrap_or_else(|| format!("zone {i}"));
         let outline = match &zone.shape {
             ZoneShape::Point(p) => PlaceOutline::Disc {
