@@ -38,6 +38,7 @@ export const getHealth = () => api('health');
 export const getRoute = (params) => api('route', params);
 export const routePngUrl = (params) => apiUrl('route.png', params);
 export const getHazardLayer = (params) => api('hazard-layer', params);
+export const getZones = (params) => api('zones', params);
 export const simulatePreset = (params) => api('simulate', params);
 export const simulateScenario = (scenario) =>
   api('simulate', null, {

@@ -2,7 +2,7 @@
 // the map (or a zone by name), drawn with its outline, buildings and barriers, street space and entrances,
 // and its run(s) played back; with demand from the routing, the shortest and social runs side
 // by side with the conflict metrics a planner reads.
-import { simulatePlace } from './api.js';
+import { getZones, simulatePlace } from './api.js';
 import { fixed, textEl, textTable } from './format.js';
 import { map, showLayer } from './map.js';
 import { $, busy, clearError, errorText, showError } from './ui.js';
@@ -265,7 +265,25 @@ export function showPlaceLayers(on) {
   showLayer(draft, on && draftWanted());
 }
 
+/** Fills the zone picker with the city's shared spaces (GET /zones): their unique names. */
+async function loadZonePicker() {
+  try {
+    const fc = await getZones({ kind: 'shared_space' });
+    const list = $('zone-list');
+    list.replaceChildren();
+    for (const f of fc.features) {
+      if (!f.properties.name) continue;
+      const opt = document.createElement('option');
+      opt.value = f.properties.name;
+      list.appendChild(opt);
+    }
+  } catch (_) {
+    /* the picker stays empty; names and indexes can still be typed */
+  }
+}
+
 export function initPlace() {
+  loadZonePicker();
   const sync = () => {
     const place = placeMode();
     $('place-panel').hidden = !place;

@@ -220,7 +220,12 @@ test('a real place runs under shortest and social demand, drawn with its entranc
   await page.selectOption('#sim-source', 'place');
   assert.equal(await page.isVisible('#place-panel'), true);
   assert.equal(await page.isVisible('#preset-panel'), false);
-  await page.fill('#place-zone', 'Corso Vittorio Emanuele II');
+  // The picker offers the city's shared spaces by name (GET /zones); a name typed without
+  // case or accents finds its zone.
+  await page.waitForFunction(() => document.querySelectorAll('#zone-list option').length > 5);
+  const offered = await page.$$eval('#zone-list option', (os) => os.map((o) => o.value));
+  assert.ok(offered.includes('Corso Vittorio Emanuele II'), JSON.stringify(offered));
+  await page.fill('#place-zone', 'corso vittorio emanuele ii');
   await page.fill('#place-radius', '40');
   await page.fill('#place-duration', '60');
   await page.check('#place-routes');

@@ -80,6 +80,7 @@ const SERVED: &[&str] = &[
     "/tiles.json",
     "/tiles/hazard/{z}/{x}/{y}",
     "/tiles/{z}/{x}/{y}",
+    "/zones",
 ];
 
 #[tokio::test]
