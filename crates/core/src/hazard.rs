@@ -322,7 +322,7 @@ pub fn adaptive_band_m(params: &HazardParams, edges: impl Iterator<Item = (f64, 
     let mut total = 0.0;
     let mut near: Vec<(f64, f64)> = Vec::new();
     for (d, len) in edges {
-        if !(len > 0.0) {
+        if len.is_nan() || len <= 0.0 {
             continue;
         }
         total += len;

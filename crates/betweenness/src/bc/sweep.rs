@@ -595,6 +595,42 @@ mod tests {
         assert_all_swept_exactly(&Csr::from_edges(n, &edges).unwrap());
     }
 
+    /// Diagnosis on graph JSON files named in `$BC_GRAPHS` (comma-separated):
+    /// strategy, sweep stats and time per box. `cargo test --release -- --ignored graph_file_stats --nocapture`.
+    #[test]
+    #[ignore = "needs $BC_GRAPHS"]
+    fn graph_file_stats() {
+        use crate::bc::pair_graph::PairGraph;
+        let Ok(files) = std::env::var("BC_GRAPHS") else {
+            return;
+        };
+        for f in files.split(',') {
+            let (n, edges) = common::read_graph(std::path::Path::new(f));
+            let g = Csr::from_edges(n, &edges).unwrap();
+            let pg = PairGraph::new(&g);
+            let zero = pg.fwd.iter().filter(|a| a.len == 0.0).count();
+            println!(
+                "{f}: n {n} m {} arcs {} fast {} min_len {} zero arcs {zero} strategy {:?} folds {}",
+                edges.len(),
+                pg.fwd.len(),
+                pg.fast,
+                pg.min_len,
+                pg.strategy(),
+                pg.folding().groups()
+            );
+            for force in [Force::Auto, Force::Classic] {
+                let mut best = f64::INFINITY;
+                let mut stats = None;
+                for _ in 0..3 {
+                    let t = std::time::Instant::now();
+                    stats = betweenness_and_stats(&g, force).1;
+                    best = best.min(t.elapsed().as_secs_f64());
+                }
+                println!("  {force:?}: best {:.1} ms, {stats:?}", best * 1e3);
+            }
+        }
+    }
+
     #[test]
     fn common_ties_skip_the_sweeps() {
         let params = GridParams {

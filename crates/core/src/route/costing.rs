@@ -71,7 +71,7 @@ pub fn score_edges_until(
         true => (0..m)
             .map(|i| {
                 let len = length(i);
-                if !(len > 0.0) {
+                if len.is_nan() || len <= 0.0 {
                     return params.haz_at(d.zone_m[i], band_m);
                 }
                 stretches(i)

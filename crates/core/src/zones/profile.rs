@@ -33,7 +33,7 @@ const DM: f64 = 10.0;
 /// assert_eq!(pieces_of(1_000.0), 16);
 /// ```
 pub fn pieces_of(length_m: f64) -> usize {
-    if !(length_m > 0.0) {
+    if length_m.is_nan() || length_m <= 0.0 {
         return 1;
     }
     ((length_m / PIECE_M).ceil() as usize).clamp(1, MAX_PIECES)
@@ -134,7 +134,7 @@ impl ExposureProfiles {
 /// `None` beyond [`PROFILE_REACH_M`], else the distance from each of
 /// [`pieces_of`]`(length)` equal pieces' midpoints.
 pub fn measure(zones: &ProjectedZones, line: &[[f64; 2]], nearest_m: f64) -> Option<Vec<f64>> {
-    if !(nearest_m < PROFILE_REACH_M) || line.len() < 2 {
+    if nearest_m.is_nan() || nearest_m >= PROFILE_REACH_M || line.len() < 2 {
         return None;
     }
     let seg_len: Vec<f64> = line
