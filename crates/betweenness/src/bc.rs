@@ -64,7 +64,11 @@
 //!   discipline exactly — a binary heap of `(dist, push counter)` with lazy
 //!   deletion, arcs in NetworkX's adjacency order, and NetworkX's handling
 //!   of ties that reach already settled nodes — so that even then the
-//!   results agree.
+//!   results agree. The one common case, a single zero-length two-way
+//!   street (two map nodes at the same point; one in some 5 km boxes of
+//!   Porto, where it made everything 14x slower), is still swept, source by
+//!   source, with NetworkX's values at that street reproduced exactly (see
+//!   `sweep.rs`); sources with another tie get the NetworkX-order search.
 //!
 //! **Sweeps** (`sweep.rs`, the default for positive lengths): a source whose
 //! shortest paths have no (near-)tie has a shortest-path *tree*, path counts

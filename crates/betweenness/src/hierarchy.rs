@@ -49,19 +49,38 @@ const WITNESS_LIMIT: usize = 25;
 impl Hierarchy {
     /// Builds the hierarchy of `n` nodes and the arcs `(tail, head, len)`
     /// (positive lengths, no self-loops, at most one arc per node pair).
+    #[cfg(test)]
     pub fn build(n: usize, input: impl IntoIterator<Item = (u32, u32, f64)>, tol: f64) -> Self {
+        Self::build_with_last(n, input, tol, &[])
+    }
+
+    /// [`Hierarchy::build`] with the nodes `last` contracted last, in this
+    /// order (so the last of them gets the top rank `n - 1`). Arcs among
+    /// them may have length `0`.
+    pub fn build_with_last(
+        n: usize,
+        input: impl IntoIterator<Item = (u32, u32, f64)>,
+        tol: f64,
+        last: &[u32],
+    ) -> Self {
         let mut b = Builder::new(n, tol);
         for (tail, head, len) in input {
             b.add_arc(tail, head, len, None);
         }
+        let mut held = vec![false; n];
+        for &x in last {
+            held[x as usize] = true;
+        }
         let mut queue = BinaryHeap::with_capacity(n);
         for x in 0..n as u32 {
-            queue.push(Reverse((b.priority(x), x)));
+            if !held[x as usize] {
+                queue.push(Reverse((b.priority(x), x)));
+            }
         }
         let mut rank = vec![0u32; n];
         let mut next = 0u32;
         while let Some(Reverse((prio, x))) = queue.pop() {
-            if b.done[x as usize] {
+            if b.done[x as usize] || held[x as usize] {
                 continue;
             }
             // Lazy update: contract only if still no worse than the next one.
@@ -80,6 +99,11 @@ impl Hierarchy {
                 b.deleted[y as usize] += 1;
                 queue.push(Reverse((b.priority(y), y)));
             }
+        }
+        for &x in last {
+            b.contract(x);
+            rank[x as usize] = next;
+            next += 1;
         }
         Self {
             rank,

@@ -106,7 +106,25 @@ fn cases() -> Vec<Case> {
         n,
         edges,
     };
-    vec![tie_case, real_case, zero_case, milan_case]
+    // One node of a jittered grid mapped twice (two map nodes at one point):
+    // a single zero-length two-way street, which the sweeps handle.
+    let d = street_grid(&GridParams::sized(14, 14), 21);
+    let (y, x) = (90u32, d.n as u32);
+    let mut edges = d.edges;
+    for (k, e) in edges.iter_mut().enumerate() {
+        if k % 2 == 0 && e.0 == y {
+            e.0 = x;
+        } else if k % 2 == 0 && e.1 == y {
+            e.1 = x;
+        }
+    }
+    edges.extend([(x, y, 0.0), (y, x, 0.0)]);
+    let doubled_case = Case {
+        name: "14x14 grid with one node mapped twice (one zero-length street)",
+        n: d.n + 1,
+        edges,
+    };
+    vec![tie_case, real_case, zero_case, milan_case, doubled_case]
 }
 
 fn has_zero_length(c: &Case) -> bool {
@@ -132,6 +150,16 @@ fn cases_contain_what_they_claim() {
     assert!(tie.edges.iter().any(|&(u, v, _)| u == v), "self-loops");
     assert!((250..400).contains(&tie.n));
     assert!(has_zero_length(&cs[2]));
+    let zero: Vec<_> = cs[4].edges.iter().filter(|e| e.2 == 0.0).collect();
+    assert_eq!(zero.len(), 2);
+    assert!(
+        cs[4]
+            .edges
+            .iter()
+            .filter(|e| e.0 == 196 || e.1 == 196)
+            .count()
+            > 2
+    );
 }
 
 #[test]

@@ -12,6 +12,7 @@ use super::parallel::{raw_sums, raw_sums_folded};
 use super::search::Strategy;
 use super::sweep;
 use crate::csr::Csr;
+use crate::fold::Folding;
 use crate::rng::SplitMix64;
 use shyway_cancel::{Cancel, Cancelled};
 
@@ -146,7 +147,14 @@ pub(crate) fn betweenness_and_stats_until(
         Force::Light => Strategy::Exact,
     };
     let mut stats = None;
-    let raw = if strategy == Strategy::Exact || force == Force::Unfolded {
+    let raw = if force == Force::Auto && strategy == Strategy::Exact && pg.zero_pair().is_some() {
+        // One zero-length two-way street (two nodes mapped at the same
+        // point): the sweeps still apply, source by source (see `sweep`).
+        let single = Folding::new(pg.n, |_| None);
+        let (raw, s) = sweep::raw_sums_swept(&pg, &single, None, strategy, cancel)?;
+        stats = Some(s);
+        raw
+    } else if strategy == Strategy::Exact || force == Force::Unfolded {
         raw_sums(&pg, &sources, strategy, cancel)?
     } else if force == Force::Auto {
         let (raw, s) = sweep::raw_sums_swept(&pg, &pg.folding(), None, strategy, cancel)?;

@@ -320,6 +320,38 @@ impl PairGraph {
         }
     }
 
+    /// The one zero-length two-way street `(u, v)` (internal ids) that alone
+    /// keeps the graph off the fast path: exactly two arcs of length `0`,
+    /// `u -> v` and `v -> u`, and every other arc long enough for
+    /// [`PairGraph::fast`]. The sweeps reproduce NetworkX's treatment of it
+    /// (see `sweep.rs`).
+    pub(super) fn zero_pair(&self) -> Option<(u32, u32)> {
+        if self.fast {
+            return None;
+        }
+        let total: f64 = self.fwd.iter().map(|a| a.len).sum();
+        if !total.is_finite() {
+            return None;
+        }
+        let mut zero = Vec::new();
+        for u in 0..self.n as u32 {
+            for a in self.fwd_arcs(u) {
+                if a.len == 0.0 {
+                    if zero.len() == 2 {
+                        return None;
+                    }
+                    zero.push((u, a.node));
+                } else if a.len <= total * f64::EPSILON {
+                    return None;
+                }
+            }
+        }
+        match zero[..] {
+            [(u, v), (x, y)] if u == y && v == x && u != v => Some((u, v)),
+            _ => None,
+        }
+    }
+
     #[inline]
     pub(super) fn fwd_arcs(&self, v: u32) -> &[Arc] {
         let v = v as usize;

@@ -28,13 +28,24 @@
 //! On a street network with real (surveyed) lengths ties are rare (none on
 //! the Milan boxes), and the sweeps, hierarchy included, take a quarter to a
 //! third of the classic search's time.
+//!
+//! A single zero-length two-way street `u <-> v` (otherwise positive
+//! lengths; [`PairGraph::zero_pair`]) would send every source to the
+//! NetworkX-order search, since its ends always tie over it. Instead its
+//! ends get the two top ranks, so that every path to them is an up-path and
+//! all their other arcs go down: the up-search sees any tie between their
+//! other routes, and after the down arcs' backward pass the flows below
+//! each end are at hand, from which [`zero_pair_flows`] gives NetworkX's
+//! values at the street (which depend on the end settled first). Fold
+//! groups are not used then (one source per lane), and a source with a tie
+//! gets the NetworkX-order search.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::accumulate::add_chains;
 use super::keep_if;
 use super::pair_graph::PairGraph;
-use super::parallel::{RawSums, group_at, raw_sums_folded, sum_over_chunks};
+use super::parallel::{RawSums, group_at, raw_sums, raw_sums_folded, sum_over_chunks};
 use super::search::{Scratch, Strategy};
 use crate::fold::Folding;
 use crate::heap::RadixHeap;
@@ -76,14 +87,20 @@ pub(super) struct Sweep {
     /// Hierarchy arcs `0..originals` are the forward arcs of the pair graph.
     originals: usize,
     tol: f64,
+    /// With a zero-length two-way street (see [`ZeroPair`]): its ends hold
+    /// positions 0 and 1, and these are the hierarchy ids of its arcs
+    /// `0 -> 1` (`down[0]`) and `1 -> 0` (an up arc).
+    zero: Option<(u32, u32)>,
 }
 
 impl Sweep {
-    pub(super) fn new(g: &PairGraph) -> Self {
+    pub(super) fn new(g: &PairGraph, zero: Option<(u32, u32)>) -> Self {
         let n = g.n;
         let input =
             (0..n as u32).flat_map(|u| g.fwd_arcs(u).iter().map(move |a| (u, a.node, a.len)));
-        let h = Hierarchy::build(n, input, g.tie_tol);
+        // The zero-length street's ends get the two top ranks.
+        let last = zero.map_or(Vec::new(), |(u, v)| vec![v, u]);
+        let h = Hierarchy::build_with_last(n, input, g.tie_tol, &last);
         let pos: Vec<u32> = h.rank.iter().map(|&r| (n - 1) as u32 - r).collect();
         let mut node_at = vec![0u32; n];
         for (v, &p) in pos.iter().enumerate() {
@@ -108,7 +125,7 @@ impl Sweep {
             }
         }
         down.sort_unstable_by_key(|(a, id)| (a.head, a.tail, *id));
-        let (down, down_id) = down.into_iter().unzip();
+        let (down, down_id): (Vec<DownArc>, Vec<u32>) = down.into_iter().unzip();
         for p in 0..n {
             up_off[p + 1] += up_off[p];
         }
@@ -139,6 +156,17 @@ impl Sweep {
             .iter()
             .map(|a| a.parts.expect("arcs after the input arcs are shortcuts"))
             .collect();
+        let zero = zero.map(|_| {
+            let down_zero = down_id[0];
+            assert!(down[0].tail == 0 && down[0].head == 1 && down[0].len == 0.0);
+            let from_1 = &up[up_off[1] as usize..up_off[2] as usize];
+            let up_zero = from_1
+                .iter()
+                .find(|a| a.head == 0 && a.len == 0.0)
+                .expect("the zero-length arc 1 -> 0 goes up")
+                .id;
+            (down_zero, up_zero)
+        });
         Self {
             pos,
             node_at,
@@ -149,6 +177,7 @@ impl Sweep {
             parts,
             originals,
             tol: g.tie_tol,
+            zero,
         }
     }
 
@@ -179,6 +208,54 @@ const EMPTY: Slot = Slot {
 #[inline(always)]
 fn lo(a: f64, b: f64) -> f64 {
     if a < b { a } else { b }
+}
+
+/// NetworkX's dependencies at a zero-length two-way street between positions
+/// 0 and 1, on one lane, after the down arcs' backward pass.
+///
+/// NetworkX settles the end reached first, `f`, then the other, `s`, at the
+/// same distance over the zero arc, and then counts the arc `s -> f` as a
+/// second shortest path into the settled `f` (`sigma[f]` doubles, `P[f]`
+/// gains `s`). With tree-shaped paths otherwise and `F_f`, `F_s` the target
+/// weights below each end (its own included, `s` not below `f`), its
+/// accumulation gives `f -> s` the value `2 F_s`, both `s -> f` and `f`'s
+/// tree arc `F_f / 2 + F_s` (which flows on to the source), `s` the node
+/// value `F_s - 1` although `2 F_s` flows into it, and the source (when it
+/// is `f`) no node value. All of it is exact (halves of integers).
+/// `via_up_zero`: `f`'s tree arc is the zero arc `1 -> 0`.
+fn zero_pair_flows(
+    slot: &mut [Slot],
+    reach: &mut [f64],
+    arc_acc: &mut [f64],
+    l: usize,
+    root: u32,
+    via_up_zero: bool,
+    (down_zero, up_zero): (u32, u32),
+) {
+    // The top end 0 is reached over up arcs only, so its tree arc is its
+    // up-search parent; the root has none.
+    let first: u32 = if root <= 1 {
+        root
+    } else {
+        u32::from(via_up_zero)
+    };
+    let second = 1 - first;
+    let (f1, f2) = (slot[first as usize].flow[l], slot[second as usize].flow[l]);
+    let (to_second, to_first) = if first == 0 {
+        (down_zero, up_zero)
+    } else {
+        (up_zero, down_zero)
+    };
+    let back = f1 * 0.5 + f2;
+    arc_acc[to_second as usize] += 2.0 * f2;
+    arc_acc[to_first as usize] += back;
+    slot[first as usize].flow[l] = back;
+    // `second` passes nothing on (over the up arc 0 <- 1 it would add 0).
+    slot[second as usize].flow[l] = 0.0;
+    reach[second as usize] += f2;
+    if first == root {
+        reach[first as usize] += back;
+    }
 }
 
 /// One lane's up-search.
@@ -308,7 +385,15 @@ impl SweepScratch {
         // if the best and another candidate of a node lie within `tol`,
         // whichever comes second meets a distance between the two.
         let mut gap = [f64::INFINITY; LANES];
-        for a in &sw.down {
+        // The zero-length arc `0 -> 1` first (it is `down[0]`) and without a
+        // gap: the two ends always tie over it; a tie of their other
+        // routes shows up in the up-search, where both ends are reached.
+        let skip = usize::from(sw.zero.is_some());
+        if skip == 1 {
+            let (top, next) = slot.split_at_mut(1);
+            next[0].d = std::array::from_fn(|l| lo(next[0].d[l], top[0].d[l] + 0.0));
+        }
+        for a in &sw.down[skip..] {
             // Down arcs run from lower to higher positions.
             let (before, from_head) = slot.split_at_mut(a.head as usize);
             let tail = &before[a.tail as usize];
@@ -358,7 +443,11 @@ impl SweepScratch {
                 }
             }
         }
-        for (a, acc) in sw.down.iter().zip(self.down_acc.iter_mut()).rev() {
+        for (a, acc) in sw.down[skip..]
+            .iter()
+            .zip(self.down_acc[skip..].iter_mut())
+            .rev()
+        {
             let (before, from_head) = slot.split_at_mut(a.head as usize);
             let tail = &mut before[a.tail as usize];
             let head = &from_head[0];
@@ -372,6 +461,22 @@ impl SweepScratch {
             *acc += sum;
         }
         let arc_acc: &mut [f64] = &mut self.arc_acc;
+        if let Some((down_zero, up_zero)) = sw.zero {
+            for l in 0..lanes {
+                if !done[l] || slot[0].d[l] == f64::INFINITY {
+                    continue;
+                }
+                zero_pair_flows(
+                    slot,
+                    &mut self.reach,
+                    arc_acc,
+                    l,
+                    root[l],
+                    self.up[l].par[0].1 == up_zero,
+                    (down_zero, up_zero),
+                );
+            }
+        }
         for (l, &gi) in groups.iter().enumerate() {
             let up = &mut self.up[l];
             if done[l] {
@@ -474,11 +579,45 @@ pub(super) fn raw_sums_swept(
         groups: items,
         ..SweepStats::default()
     };
-    if g.n < 2 || ties_common(g, strategy) {
+    // With the NetworkX-order search (zero lengths), only a single
+    // zero-length two-way street and one-node groups are swept; ties then go
+    // to that search, source by source.
+    let zero = if strategy == Strategy::Exact {
+        match g.zero_pair() {
+            Some(z) if g.n >= 2 && (0..fold.groups()).all(|gi| fold.range(gi).len() == 1) => {
+                Some(z)
+            }
+            _ => {
+                stats.skipped = true;
+                let mut external = vec![0u32; g.n];
+                for (x, &i) in g.to_int.iter().enumerate() {
+                    external[i as usize] = x as u32;
+                }
+                let sources: Vec<u32> = (0..items)
+                    .flat_map(|i| fold.group(group_at(groups, i)).1.to_vec())
+                    .map(|i| external[i as usize])
+                    .collect();
+                return Ok((raw_sums(g, &sources, strategy, cancel)?, stats));
+            }
+        }
+    } else {
+        None
+    };
+    if zero.is_none() && (g.n < 2 || ties_common(g, strategy)) {
         stats.skipped = true;
         return Ok((raw_sums_folded(g, fold, groups, strategy, cancel)?, stats));
     }
-    let sw = Sweep::new(g);
+    let sw = Sweep::new(g, zero);
+    // A source with a tie: its group's search, or NetworkX's per member.
+    let classic = |scratch: &mut Scratch, gi: usize, pair_acc: &mut [f64], node_acc: &mut [f64]| {
+        if zero.is_some() {
+            for &x in fold.group(gi).1 {
+                scratch.run(g, strategy, x, pair_acc, node_acc);
+            }
+        } else {
+            scratch.run_group(g, strategy, fold, gi, pair_acc, node_acc);
+        }
+    };
     let swept = AtomicUsize::new(0);
     let tied = AtomicUsize::new(0);
     let sums = sum_over_chunks(
@@ -500,7 +639,7 @@ pub(super) fn raw_sums_swept(
                 }
                 if ties >= GIVE_UP_AFTER && ties * 2 > tried {
                     let gi = group_at(groups, next);
-                    scratch.run_group(g, strategy, fold, gi, pair_acc, node_acc);
+                    classic(scratch, gi, pair_acc, node_acc);
                     next += 1;
                     continue;
                 }
@@ -513,7 +652,7 @@ pub(super) fn raw_sums_swept(
                 let done = sweeps.run_groups(&sw, fold, &batch, fold_tmp, pair_acc, node_acc);
                 for (&gi, _) in batch.iter().zip(done).filter(|(_, ok)| !ok) {
                     ties += 1;
-                    scratch.run_group(g, strategy, fold, gi, pair_acc, node_acc);
+                    classic(scratch, gi, pair_acc, node_acc);
                 }
                 swept.fetch_add(batch.len(), Ordering::Relaxed);
             }
@@ -610,11 +749,12 @@ mod tests {
             let pg = PairGraph::new(&g);
             let zero = pg.fwd.iter().filter(|a| a.len == 0.0).count();
             println!(
-                "{f}: n {n} m {} arcs {} fast {} min_len {} zero arcs {zero} strategy {:?} folds {}",
+                "{f}: n {n} m {} arcs {} fast {} min_len {} zero arcs {zero} (pair {:?}) strategy {:?} folds {}",
                 edges.len(),
                 pg.fwd.len(),
                 pg.fast,
                 pg.min_len,
+                pg.zero_pair(),
                 pg.strategy(),
                 pg.folding().groups()
             );
@@ -627,6 +767,100 @@ mod tests {
                     best = best.min(t.elapsed().as_secs_f64());
                 }
                 println!("  {force:?}: best {:.1} ms, {stats:?}", best * 1e3);
+            }
+        }
+    }
+
+    /// A street grid where node `y` is mapped twice: a new node `x` at the
+    /// same point, joined to `y` by a zero-length two-way street, takes over
+    /// every other of `y`'s arcs (as two OSM nodes at one spot do).
+    fn grid_with_a_doubled_node(side: usize, seed: u64, y: u32) -> Csr {
+        let mut tg = street_grid(&GridParams::sized(side, side), seed);
+        let x = tg.n as u32;
+        tg.n += 1;
+        let mut k = 0;
+        for e in &mut tg.edges {
+            if e.0 == y || e.1 == y {
+                let other = if e.0 == y { e.1 } else { e.0 };
+                if other % 2 == 0 || k % 3 == 1 {
+                    if e.0 == y {
+                        e.0 = x;
+                    } else {
+                        e.1 = x;
+                    }
+                }
+                k += 1;
+            }
+        }
+        tg.edges.extend([(x, y, 0.0), (y, x, 0.0)]);
+        Csr::from_edges(tg.n, &tg.edges).unwrap()
+    }
+
+    #[test]
+    fn a_zero_length_street_is_swept_with_networkx_values() {
+        // Its two ends tie over it from every source, and NetworkX counts the
+        // zero arc back into the end settled first as a second path: the
+        // sweeps reproduce the NetworkX-order search's values to the bit.
+        for (seed, y) in [(1, 0), (2, 77), (3, 200), (4, 399)] {
+            let g = grid_with_a_doubled_node(20, seed, y);
+            let pg = crate::bc::pair_graph::PairGraph::new(&g);
+            assert!(pg.zero_pair().is_some());
+            let (swept, stats) = betweenness_and_stats(&g, Force::Auto);
+            let stats = stats.unwrap();
+            assert!(!stats.skipped && stats.swept > stats.tied, "{stats:?}");
+            assert_eq!(stats.groups, g.node_count());
+            assert_eq!(
+                swept,
+                betweenness_and_stats(&g, Force::Exact).0,
+                "seed {seed}"
+            );
+        }
+        // A second zero-length street: no sweeps, the NetworkX-order search.
+        let mut tg = street_grid(&GridParams::sized(10, 10), 1);
+        tg.edges
+            .extend([(0, 11, 0.0), (11, 0, 0.0), (5, 16, 0.0), (16, 5, 0.0)]);
+        let g = Csr::from_edges(tg.n, &tg.edges).unwrap();
+        assert!(
+            crate::bc::pair_graph::PairGraph::new(&g)
+                .zero_pair()
+                .is_none()
+        );
+        let (ours, stats) = betweenness_and_stats(&g, Force::Auto);
+        assert!(stats.is_none());
+        assert_eq!(ours, betweenness_and_stats(&g, Force::Exact).0);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(300))]
+
+        /// Random multigraphs with one zero-length two-way street: the
+        /// sweeps (ties to the NetworkX-order search) give its values.
+        #[test]
+        fn zero_length_street_sweeps_agree_with_networkx_order(
+            n in 2usize..16,
+            ends in (0usize..16, 0usize..16),
+            raw in proptest::collection::vec((0usize..16, 0usize..16, 1u32..400, 0u8..3), 0..60),
+        ) {
+            // Two distinct ends.
+            let u = ends.0 % n;
+            let (u, v) = (u as u32, ((u + 1 + ends.1 % (n - 1)) % n) as u32);
+            let mut edges: Vec<(u32, u32, f64)> = raw
+                .iter()
+                .map(|&(a, b, l, kind)| {
+                    let len = match kind {
+                        0 => f64::from(l / 20) * 0.5 + 0.5,
+                        1 => f64::from(l / 40 + 1) * 0.1,
+                        _ => f64::from(l) * 0.731,
+                    };
+                    ((a % n) as u32, (b % n) as u32, len)
+                })
+                .collect();
+            edges.extend([(u, v, 0.0), (v, u, 0.0)]);
+            let g = Csr::from_edges(n, &edges).unwrap();
+            let (ours, _) = betweenness_and_stats(&g, Force::Auto);
+            let exact = betweenness_and_stats(&g, Force::Exact).0;
+            for (x, y) in ours.edges.iter().zip(&exact.edges).chain(ours.nodes.iter().zip(&exact.nodes)) {
+                proptest::prop_assert!((x - y).abs() <= 1e-12 + 1e-9 * y.abs(), "{} vs {}", x, y);
             }
         }
     }
