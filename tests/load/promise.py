@@ -21,7 +21,9 @@ routes of a pair); the table shows their median. Issue 23's targets: more inner 
 more main <= 15 %, more ints <= 5 %, inner ratio <= 0.70, median increment <= 20 %.
 
 Besides the six cities, `porto_centre` samples pairs 1-2.5 km apart in a 2.5 km square
-around Porto's Baixa (the dense centre where the study's bands saturate).
+around Porto's Baixa (the dense centre where the study's bands saturate), `milan_centre` the
+same around Milan's Duomo. The median seconds per answer of the first variant and profile
+are cold (a fresh server, each box's betweenness computed once).
 
   python3 tests/load/promise.py --bin target/release/shyway --osm ../shared/osm \\
       --pairs 50 [--profiles type1,type2] [--cities porto,helsinki] \\
@@ -47,7 +49,11 @@ import cities  # noqa: E402  (the pair sampling and the service wrapper)
 EQ_M = cities.EQ_M
 # Dense centres, the hard cases: pairs 1-2.5 km apart inside a square around a point
 # (Porto's Baixa, from Ribeira to Trindade and Aliados).
-CENTRES = {"porto_centre": ("porto", "Porto centre", 41.1455, -8.6110, 2500.0, 1000.0, 2500.0)}
+CENTRES = {
+    "porto_centre": ("porto", "Porto centre", 41.1455, -8.6110, 2500.0, 1000.0, 2500.0),
+    # The same around Milan's Duomo: the easy centre, for times side by side.
+    "milan_centre": ("milan", "Milan centre", 45.4642, 9.1900, 2500.0, 1000.0, 2500.0),
+}
 TARGETS = {"more_inner": 5.0, "more_main": 15.0, "more_ints": 5.0, "inner_ratio": 0.70,
            "median_increment": 20.0}
 
