@@ -189,6 +189,19 @@ async fn bad_rows_are_reported_and_never_stop_the_run() {
     let summary = &r["flows"]["meta"]["summary"];
     let failed = summary["failed"].as_object().unwrap();
     let failed_total: u64 = failed.values().map(|v| v.as_u64().unwrap()).sum();
+    // Each pair without a route is listed with its id and the reason counted.
+    let listed = r["failed_pairs"].as_array().unwrap();
+    assert_eq!(listed.len() as u64, failed_total, "{listed:?}");
+    assert!(listed.iter().any(|f| f["id"] == "offmap"), "{listed:?}");
+    for f in listed {
+        let reason = f["reason"].as_str().unwrap();
+        assert!(failed.contains_key(reason), "{f}");
+        let id = f["id"].as_str().unwrap();
+        assert!(
+            ["offmap", "same", "good0", "good1", "good2"].contains(&id),
+            "{f}"
+        );
+    }
     // Three good pairs with 2 trips each; the off-map and same-point rows are left out
     // either as bad rows or as pairs without a route, with a reason.
     assert_eq!(

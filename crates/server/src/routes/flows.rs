@@ -399,6 +399,42 @@ pub struct FlowsResultBody {
     pub difference: Option<Value>,
     /// Input rows left out, with reasons.
     pub bad_rows: Vec<BadRow>,
+    /// Scenario A's pairs without a route, one by one (the counts by reason are in
+    /// `flows.meta.summary.failed`).
+    pub failed_pairs: Vec<FailedPair>,
+    /// Scenario B's, when compared.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub compare_failed_pairs: Option<Vec<FailedPair>>,
+}
+
+/// A pair of the batch without a route.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct FailedPair {
+    /// Its position in the OD set (from 0).
+    pub index: u64,
+    /// Its id in the input (a CSV `id` column or a feature's `id`), else its index.
+    pub id: String,
+    /// Trips it carried.
+    pub trips: f64,
+    /// The reason code, as counted in `summary.failed` (`too_big`, `no_route`, ...).
+    pub reason: String,
+    /// The error's text.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub detail: Option<String>,
+}
+
+fn failed_pairs(r: &shyway_core::flows::FlowResult) -> Vec<FailedPair> {
+    r.pairs
+        .iter()
+        .filter(|p| p.status != "ok")
+        .map(|p| FailedPair {
+            index: p.index,
+            id: p.id.clone(),
+            trips: p.trips,
+            reason: p.status.clone(),
+            detail: p.detail.clone(),
+        })
+        .collect()
 }
 
 /// A job as `POST` and `GET` show it.
@@ -445,6 +481,8 @@ fn result_body(o: &FlowsOutcome) -> FlowsResultBody {
         flows,
         compare_flows,
         difference,
+        failed_pairs: failed_pairs(&o.a),
+        compare_failed_pairs: o.b.as_ref().map(failed_pairs),
         bad_rows: o
             .bad_rows
             .iter()
