@@ -17,4 +17,4 @@ data:
     max_body_bytes = 2_097_152
     request_timeout_s = 30
     max_concurrent_requests = 64
-    max_box_side_m = 8000
+    max_box_side_m = 10000
