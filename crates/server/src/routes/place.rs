@@ -356,7 +356,8 @@ fn simulate(
         grid_m: 0.5,
         max_agents: limits.max_agents.min(MAX_PLACE_AGENTS),
     };
-    let scene = build_place_scene(&spec).map_err(scene_error)?;
+    let mut scene = build_place_scene(&spec).map_err(scene_error)?;
+    fit_horizon(&mut scene.scenario, job.duration_s, &limits);
     let t1 = Instant::now();
     let out = shyway_sim::run_until(&scene.scenario, &limits, cancel).map_err(sim_error)?;
     crate::metrics::sim_steps(out.steps);
@@ -370,6 +371,26 @@ fn simulate(
         metrics,
         sim_ms,
     })
+}
+
+/// Clips a place scene's horizon to the step and sample budgets. The scene allows the last
+/// arrival a slow crossing (three times the place's diagonal at 1 m/s), but a run stops
+/// once every agent has arrived: the horizon bounds the run, it is not its length. So a
+/// horizon over the budget is cut to it, as long as the arrivals' window and 30 s of
+/// crossing still fit (else the run is refused, naming the limit, as before).
+fn fit_horizon(scenario: &mut shyway_sim::Scenario, duration_s: f64, limits: &shyway_sim::Limits) {
+    let dt = scenario.effective_dt();
+    let agents = scenario.agents.len().max(1) as u64;
+    let by_samples = (limits.max_samples / agents).saturating_sub(1);
+    let steps = limits.max_steps.min(by_samples);
+    // Half a step short of the budget: `ceil(t / dt)` then gives `steps` exactly.
+    let budget_s = (steps as f64 - 0.5) * dt;
+    if let Some(t) = scenario.max_time_s
+        && t > budget_s
+        && duration_s + 30.0 <= budget_s
+    {
+        scenario.max_time_s = Some(budget_s);
+    }
 }
 
 /// PMD flows of one route kind's passages: each path stands for `total / routed` trips/h.
@@ -648,4 +669,47 @@ pub async fn post_simulate_place(
         .work()
         .run("simulation", move |cancel| run(&st, job, cancel))
         .await
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fit_horizon;
+
+    fn scenario(max_time_s: f64, agents: usize) -> shyway_sim::Scenario {
+        let agent = serde_json::json!(
+            {"position": [0, 0], "velocity": [1, 0], "goal": [10, 0], "kind": "type1"}
+        );
+        serde_json::from_value(serde_json::json!({
+            "agents": vec![agent; agents],
+            "max_time_s": max_time_s,
+        }))
+        .unwrap()
+    }
+
+    #[test]
+    fn a_slow_crossing_allowance_is_cut_to_the_budget_but_never_the_arrivals_window() {
+        let limits = shyway_sim::Limits {
+            max_steps: 2_000,
+            max_samples: 1_000_000,
+            ..shyway_sim::Limits::default()
+        };
+        let mut s = scenario(1_000.0, 10);
+        let dt = s.effective_dt();
+        fit_horizon(&mut s, 10.0, &limits);
+        let steps = (s.max_time_s.unwrap() / dt - 1e-9).ceil() as u64;
+        assert_eq!(steps, 2_000, "{:?} at dt {dt}", s.max_time_s);
+        // Samples bind first with many agents: 1,000 agents x (999 + 1) samples.
+        let mut s = scenario(1_000.0, 1_000);
+        fit_horizon(&mut s, 10.0, &limits);
+        let steps = (s.max_time_s.unwrap() / dt - 1e-9).ceil() as u64;
+        assert_eq!(steps, 999);
+        // An arrivals' window longer than the budget is left for the limit to refuse.
+        let mut s = scenario(1_000.0, 10);
+        fit_horizon(&mut s, 2_000.0 * dt, &limits);
+        assert_eq!(s.max_time_s, Some(1_000.0));
+        // Within the budget: untouched.
+        let mut s = scenario(40.0, 10);
+        fit_horizon(&mut s, 10.0, &limits);
+        assert_eq!(s.max_time_s, Some(40.0));
+    }
 }
