@@ -86,6 +86,27 @@ impl LocalFrame {
         ]
     }
 
+    /// Rings (the exterior, then holes) as a planar polygon in this frame; no rings give
+    /// an empty polygon.
+    pub fn project_polygon(&self, rings: &[Vec<LonLat>]) -> geo::Polygon<f64> {
+        let ring = |r: &Vec<LonLat>| {
+            geo::LineString::from(
+                r.iter()
+                    .map(|p| {
+                        let [x, y] = self.project(*p);
+                        geo::coord! { x: x, y: y }
+                    })
+                    .collect::<Vec<_>>(),
+            )
+        };
+        match rings.split_first() {
+            Some((outer, holes)) => {
+                geo::Polygon::new(ring(outer), holes.iter().map(ring).collect())
+            }
+            None => geo::Polygon::new(geo::LineString::new(Vec::new()), Vec::new()),
+        }
+    }
+
     /// Inverse of [`LocalFrame::project`].
     pub fn unproject(&self, xy: [f64; 2]) -> LonLat {
         LonLat::new(

@@ -782,7 +782,8 @@ impl ProjectedZones {
         self.line_distances_knowing_ends(&line, first, last)
     }
 
-    fn line_distances_knowing_ends(
+    /// [`ProjectedZones::distances_knowing_ends`] of a line already projected (metres).
+    pub(crate) fn line_distances_knowing_ends(
         &self,
         line: &[[f64; 2]],
         first: ZoneDistances,
@@ -810,7 +811,8 @@ impl ProjectedZones {
     }
 
     /// Distances from a polyline in the frame to the nearest zones.
-    fn line_distances(&self, line: &[[f64; 2]]) -> ZoneDistances {
+    /// [`ProjectedZones::distances`] of a line already projected (metres).
+    pub(crate) fn line_distances(&self, line: &[[f64; 2]]) -> ZoneDistances {
         self.line_distances_with(line, true, None, None)
     }
 
@@ -920,20 +922,7 @@ mod tests {
                         out.intersections.push(frame.project(*p))
                     }
                     (ZoneShape::Polygon(rings), ZoneKind::SharedSpace) => {
-                        let ring = |r: &Vec<LonLat>| {
-                            geo::LineString::from(
-                                r.iter()
-                                    .map(|p| {
-                                        let [x, y] = frame.project(*p);
-                                        geo::coord! { x: x, y: y }
-                                    })
-                                    .collect::<Vec<_>>(),
-                            )
-                        };
-                        out.shared_polygons.push(geo::Polygon::new(
-                            ring(&rings[0]),
-                            rings[1..].iter().map(ring).collect(),
-                        ));
+                        out.shared_polygons.push(frame.project_polygon(rings));
                     }
                     _ => {}
                 }

@@ -280,16 +280,22 @@ impl SubnetBc {
         let projected = ProjectedZones::new(zones, &frame);
         // Edges are independent: measured in parallel, in order.
         let measured = par_map_until(&self.net.edges, cancel, |&e| {
-            let edge = graph.edge(e);
-            let z = projected.distances(edge, &frame);
-            let line: Vec<[f64; 2]> = edge.geometry.iter().map(|p| frame.project(*p)).collect();
-            (z, profile::measure(&projected, &line, z.shared_space_m))
+            // One projection serves the distances and the profile.
+            let line: Vec<[f64; 2]> = graph
+                .edge(e)
+                .geometry
+                .iter()
+                .map(|p| frame.project(*p))
+                .collect();
+            let z = projected.line_distances(&line);
+            (
+                (z.shared_space_m, z.intersection_m),
+                profile::measure(&projected, &line, z.shared_space_m),
+            )
         })?;
-        let profiles = ExposureProfiles::from_profiles(measured.iter().map(|m| m.1.clone()));
-        let (zone_m, intersection_m) = measured
-            .into_iter()
-            .map(|(z, _)| (z.shared_space_m, z.intersection_m))
-            .unzip();
+        let (distances, profiles): (Vec<_>, Vec<_>) = measured.into_iter().unzip();
+        let profiles = ExposureProfiles::from_profiles(profiles);
+        let (zone_m, intersection_m) = distances.into_iter().unzip();
         Ok(EdgeZoneDistances {
             zone_m,
             intersection_m,

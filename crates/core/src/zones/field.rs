@@ -105,9 +105,14 @@ impl ZoneField {
             let measured = par_map_until(&strip_edges, cancel, |&e| {
                 let (from, to) = graph.endpoints(EdgeIx(e));
                 let last = Some(nodes[to.ix()]).filter(|d| !d.shared_space_m.is_nan());
-                let edge = graph.edge(EdgeIx(e));
-                let d = projected.distances_knowing_ends(edge, &frame, nodes[from.ix()], last);
-                let line: Vec<[f64; 2]> = edge.geometry.iter().map(|p| frame.project(*p)).collect();
+                // One projection serves the distances and the profile.
+                let line: Vec<[f64; 2]> = graph
+                    .edge(EdgeIx(e))
+                    .geometry
+                    .iter()
+                    .map(|p| frame.project(*p))
+                    .collect();
+                let d = projected.line_distances_knowing_ends(&line, nodes[from.ix()], last);
                 (d, profile::measure(&projected, &line, d.shared_space_m))
             })?;
             for (&e, (d, p)) in strip_edges.iter().zip(measured) {

@@ -29,7 +29,9 @@ pub enum ZoneKind {
 }
 
 impl ZoneKind {
-    fn parse(s: &str) -> Option<Self> {
+    /// From its name in a zones file or a query: `shared_space`, `intersection`,
+    /// `charging_station`.
+    pub fn parse(s: &str) -> Option<Self> {
         match s {
             "shared_space" => Some(Self::SharedSpace),
             "intersection" => Some(Self::Intersection),
@@ -82,23 +84,9 @@ impl Zone {
         use geo::Area;
         match &self.shape {
             ZoneShape::Point(_) => 0.0,
-            ZoneShape::Polygon(rings) => {
-                let frame = crate::geometry::LocalFrame::new(self.anchor());
-                let ring = |r: &Vec<LonLat>| {
-                    geo::LineString::from(
-                        r.iter()
-                            .map(|p| {
-                                let [x, y] = frame.project(*p);
-                                geo::coord! { x: x, y: y }
-                            })
-                            .collect::<Vec<_>>(),
-                    )
-                };
-                let Some((outer, holes)) = rings.split_first() else {
-                    return 0.0;
-                };
-                geo::Polygon::new(ring(outer), holes.iter().map(ring).collect()).unsigned_area()
-            }
+            ZoneShape::Polygon(rings) => crate::geometry::LocalFrame::new(self.anchor())
+                .project_polygon(rings)
+                .unsigned_area(),
         }
     }
 }

@@ -94,11 +94,16 @@ impl Zones {
         if q.is_empty() {
             return Err(self.not_found(query));
         }
-        if let Some((i, z, _)) = named().find(|(_, _, n)| fold(n) == q) {
-            return Ok((i, z));
+        // Each name folded once, for the whole-name and the prefix match.
+        let folded: Vec<(usize, &Zone, &str, String)> =
+            named().map(|(i, z, n)| (i, z, n, fold(n))).collect();
+        if let Some((i, z, ..)) = folded.iter().find(|f| f.3 == q) {
+            return Ok((*i, *z));
         }
-        let prefixed: Vec<(usize, &Zone, &str)> = named()
-            .filter(|(_, _, n)| fold(n).starts_with(&q))
+        let prefixed: Vec<(usize, &Zone, &str)> = folded
+            .iter()
+            .filter(|f| f.3.starts_with(&q))
+            .map(|f| (f.0, f.1, f.2))
             .collect();
         match prefixed.as_slice() {
             [] => Err(self.not_found(query)),

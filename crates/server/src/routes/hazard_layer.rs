@@ -175,6 +175,25 @@ pub enum ZoneGeometry {
     Polygon(Polygon),
 }
 
+impl ZoneGeometry {
+    /// The GeoJSON geometry of a zone's shape.
+    pub fn of(shape: &ZoneShape) -> Self {
+        match shape {
+            ZoneShape::Point(p) => ZoneGeometry::Point(Point {
+                kind: PointType::Point,
+                coordinates: [p.lon, p.lat],
+            }),
+            ZoneShape::Polygon(rings) => ZoneGeometry::Polygon(Polygon {
+                kind: PolygonType::Polygon,
+                coordinates: rings
+                    .iter()
+                    .map(|r| r.iter().map(|p| [p.lon, p.lat]).collect())
+                    .collect(),
+            }),
+        }
+    }
+}
+
 /// A zone with its bands.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct ZoneProperties {
@@ -396,19 +415,7 @@ fn zone_features(
         .iter()
         .filter(|z| grown.contains(z.anchor()))
         .map(|z| {
-            let geometry = match &z.shape {
-                ZoneShape::Point(p) => ZoneGeometry::Point(Point {
-                    kind: PointType::Point,
-                    coordinates: [p.lon, p.lat],
-                }),
-                ZoneShape::Polygon(rings) => ZoneGeometry::Polygon(Polygon {
-                    kind: PolygonType::Polygon,
-                    coordinates: rings
-                        .iter()
-                        .map(|r| r.iter().map(|p| [p.lon, p.lat]).collect())
-                        .collect(),
-                }),
-            };
+            let geometry = ZoneGeometry::of(&z.shape);
             let bands_m: Vec<f64> = match z.kind {
                 ZoneKind::SharedSpace => (1..=3).map(|k| k as f64 * band_m).collect(),
                 ZoneKind::Intersection => vec![params.pa_radius_m],

@@ -2,9 +2,7 @@
 //! (`/simulate/place`'s `place.zone`).
 
 use crate::error::{AppError, ErrorBody, Result};
-use crate::routes::hazard_layer::{
-    Point, PointType, Polygon, PolygonType, ZoneGeometry, zone_kinds,
-};
+use crate::routes::hazard_layer::{ZoneGeometry, zone_kinds};
 use crate::routes::params::Params;
 use crate::routes::route::{FeatureCollectionType, FeatureType};
 use crate::state::AppState;
@@ -12,7 +10,6 @@ use axum::Json;
 use axum::extract::{RawQuery, State};
 use serde::{Deserialize, Serialize};
 use shyway_core::ZoneKind;
-use shyway_core::zones::ZoneShape;
 use shyway_core::zones::names::fold;
 use utoipa::{IntoParams, ToSchema};
 
@@ -82,14 +79,11 @@ pub async fn get_zones(
     p.finish()?;
     let kind = match query.kind.as_deref() {
         None => None,
-        Some("shared_space") => Some(ZoneKind::SharedSpace),
-        Some("intersection") => Some(ZoneKind::Intersection),
-        Some("charging_station") => Some(ZoneKind::ChargingStation),
-        Some(other) => {
-            return Err(AppError::InvalidValue(format!(
-                "kind must be shared_space, intersection or charging_station, got {other:?}"
-            )));
-        }
+        Some(s) => Some(ZoneKind::parse(s).ok_or_else(|| {
+            AppError::InvalidValue(format!(
+                "kind must be shared_space, intersection or charging_station, got {s:?}"
+            ))
+        })?),
     };
     let needle = query.q.as_deref().map(fold);
     if needle.as_deref() == Some("") {
@@ -111,19 +105,7 @@ pub async fn get_zones(
         })
         .map(|(id, z)| ZoneListFeature {
             kind: FeatureType::Feature,
-            geometry: match &z.shape {
-                ZoneShape::Point(p) => ZoneGeometry::Point(Point {
-                    kind: PointType::Point,
-                    coordinates: [p.lon, p.lat],
-                }),
-                ZoneShape::Polygon(rings) => ZoneGeometry::Polygon(Polygon {
-                    kind: PolygonType::Polygon,
-                    coordinates: rings
-                        .iter()
-                        .map(|r| r.iter().map(|p| [p.lon, p.lat]).collect())
-                        .collect(),
-                }),
-            },
+            geometry: ZoneGeometry::of(&z.shape),
             properties: ZoneEntry {
                 id,
                 name: z.name.clone(),
